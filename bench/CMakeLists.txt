@@ -1,0 +1,1 @@
+# soilsweep bench module (see docs/DESIGN.md)

@@ -1,0 +1,11 @@
+# The one binary. One file per command; each file defines register_<command>(CLI::App&).
+add_executable(soilsweep
+  main.cpp
+  cmd_spec.cpp
+  cmd_sweep_expand.cpp
+)
+target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep_scheduler
+                      CLI11::CLI11 spdlog::spdlog)
+install(TARGETS soilsweep RUNTIME DESTINATION bin)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION share/soilsweep/presets)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/sweeps/ DESTINATION share/soilsweep/sweeps)

@@ -1,0 +1,26 @@
+// soilsweep: build databases of DEM soft-soil models. See README.md.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+#include "common.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"soilsweep: DEM bevameter sweeps, soil-response database, fitting and diagnosis"};
+  app.set_version_flag("--version", std::string("soilsweep ") + SOILSWEEP_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  // Registration order is the order in --help.
+  soilsweep::cli::register_spec(app);
+  soilsweep::cli::register_sweep_expand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const soilsweep::cli::ExitCode& e) {
+    return e.code;
+  }
+  return 0;
+}

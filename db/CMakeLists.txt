@@ -1,0 +1,1 @@
+# soilsweep db module (see docs/DESIGN.md)

@@ -1,0 +1,1 @@
+# soilsweep dem module (see docs/DESIGN.md)

@@ -1,0 +1,64 @@
+#pragma once
+// Public face of the DEM engine: run the virtual bevameter for one Config.
+// The engine knows nothing of networks, databases or Protobuf. Progress is published through
+// atomics that the caller reads from another thread; cancellation is a flag the engine polls.
+#include <atomic>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "soilsweep/dem/config.hpp"
+
+namespace soilsweep::dem {
+
+// A run that cannot proceed (invalid config, time step above the stability limit, blow-up).
+// `what()` is one line naming the step / particle / field.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+// Thrown when Control::cancel was set.
+class Cancelled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Stage : int { Fill = 0, Settle = 1, Trim = 2, Precompress = 3, Penetrate = 4, Done = 5 };
+const char* stage_name(Stage s);
+
+struct Progress {
+  std::atomic<int> stage{0};               // a Stage
+  std::atomic<double> sim_time_s{0};       // simulated time so far
+  std::atomic<double> total_time_s{0};     // expected simulated time of the whole run
+  std::atomic<std::int64_t> steps{0};
+  std::atomic<double> sphere_steps_per_s{0};
+};
+
+struct Control {
+  const std::atomic<bool>* cancel = nullptr;  // polled between steps
+  Progress* progress = nullptr;               // written by the engine
+};
+
+struct TraceSample {
+  double t_s, plate_z_m, force_n, pressure_pa, sinkage_m;
+};
+
+struct Result {
+  std::vector<TraceSample> trace;
+  double porosity = 0, porosity_stderr = 0, porosity_mass_based = 0;
+  std::int64_t spheres = 0, particles = 0, steps = 0;
+  double dt_s = 0;
+  double wall_s = 0, fill_s = 0, settle_s = 0, precompress_s = 0, penetrate_s = 0;
+  double sphere_steps_per_s = 0;
+  double bed_mass_kg = 0;
+  double base_force_after_settle_n = 0;
+  double side_walls_vertical_force_after_settle_n = 0;
+};
+
+// Runs fill, settle, trim, pre-compress and penetrate (DESIGN.md "The virtual bevameter").
+Result run_bevameter(const Config& cfg, const Control& ctl = {});
+
+const char* engine_version();
+
+}  // namespace soilsweep::dem

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every build and run dependency of soilsweep from Debian 12 packages. Idempotent.
+set -euo pipefail
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps.sh: must run as root (try: sudo $0)" >&2
+  exit 1
+fi
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libzmq3-dev cppzmq-dev          # ZeroMQ + cppzmq
+  libsqlite3-dev sqlite3          # SQLite
+  libeigen3-dev                   # Eigen (incl. unsupported/LevenbergMarquardt)
+  libprotobuf-dev protobuf-compiler
+  libspdlog-dev                   # spdlog (+ fmt)
+  libgtest-dev                    # GoogleTest
+  libbenchmark-dev                # Google Benchmark (bench/)
+  libcli11-dev                    # CLI11
+  gnuplot-nox                     # soilsweep plot
+  python3-yaml                    # manifest checks in the tests
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps.sh: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+echo "install-deps.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y --no-install-recommends "${missing[@]}"

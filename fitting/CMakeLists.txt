@@ -1,0 +1,1 @@
+# soilsweep fitting module (see docs/DESIGN.md)

@@ -1,0 +1,40 @@
+#pragma once
+// Bernstein p = k z^n fit (paper Eq. 5) and the paper's trace preprocessing.
+// Contract used by the worker's fitting stage; SI units (z in m, p in Pa, k in N/m^(n+2)).
+#include <span>
+#include <string>
+#include <vector>
+
+namespace soilsweep::fitting {
+
+struct PowerFit {
+  bool ok = false;          // false: too few points or non-positive data; `message` says why
+  std::string message;
+  double k = 0, n = 0;      // k in N/m^(n+2)
+  double k_se = 0, n_se = 0;
+  double k_lo = 0, k_hi = 0, n_lo = 0, n_hi = 0;  // 95% intervals
+  double r2 = 0, rmse_pa = 0;
+  double z_min_m = 0, z_max_m = 0;
+  int points = 0;
+};
+
+struct FitOptions {
+  double z_max_m = 0;       // 0 = use all points
+};
+
+// Non-linear least squares of sum (p - k z^n)^2 over points with z > 0 and p > 0.
+PowerFit fit_bernstein(std::span<const double> z_m, std::span<const double> p_pa,
+                       const FitOptions& opt = {});
+
+// Paper section 6: sinkage z = 0 at the first sample whose pressure exceeds `threshold_pa`
+// (0 = strictly positive). Returns the sinkage of every sample (negative before contact) and
+// the index of the first contact sample (or -1 when the plate never touched).
+struct Zeroed {
+  std::vector<double> z_m;
+  std::vector<double> p_pa;
+  long first_contact = -1;
+};
+Zeroed zero_at_first_contact(std::span<const double> plate_travel_m, std::span<const double> p_pa,
+                             double threshold_pa = 0.0);
+
+}  // namespace soilsweep::fitting

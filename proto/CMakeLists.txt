@@ -1,0 +1,18 @@
+# Generated Protobuf code: data model (soilsweep.proto) and wire protocol (protocol.proto).
+set(SOILSWEEP_PROTO_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/soilsweep.proto
+)
+add_library(soilsweep_proto STATIC)
+protobuf_generate(TARGET soilsweep_proto LANGUAGE cpp PROTOS ${SOILSWEEP_PROTO_FILES}
+                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/soilsweep/proto)
+target_include_directories(soilsweep_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(soilsweep_proto PUBLIC protobuf::libprotobuf)
+
+# Spec handling on top of the generated code: load (text format / JSON), --set overrides by
+# reflection, validation with field-naming errors, canonical text and job key.
+add_library(soilsweep_spec STATIC
+  spec/spec.cpp
+)
+target_include_directories(soilsweep_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(soilsweep_spec PUBLIC soilsweep_proto PRIVATE soilsweep_flags)

@@ -1,0 +1,1 @@
+# soilsweep scheduler module (see docs/DESIGN.md)
