@@ -6,4 +6,10 @@ namespace soilsweep::cli {
 // Registration functions; add one line per command (keep alphabetical).
 void register_spec(CLI::App& app);
 void register_sweep_expand(CLI::App& app);
+
+// The `sweep` command is shared: `sweep expand FILE` (cmd_sweep_expand.cpp) and
+// `sweep SWEEP --workers N --db FILE` (the embedded service). Both get the same CLI::App from here.
+// The parent's callback also runs after `sweep expand`: it must return at once when
+// `app.got_subcommand("expand")`.
+CLI::App& sweep_command(CLI::App& app);
 }  // namespace soilsweep::cli

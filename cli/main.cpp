@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const soilsweep::cli::ExitCode& e) {
     return e.code;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "soilsweep: %s\n", e.what());
+    return 1;
   }
   return 0;
 }

@@ -1,7 +1,9 @@
 # Generated Protobuf code: data model (soilsweep.proto) and wire protocol (protocol.proto).
 set(SOILSWEEP_PROTO_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/soilsweep.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/protocol.proto
 )
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/soilsweep/proto)
 add_library(soilsweep_proto STATIC)
 protobuf_generate(TARGET soilsweep_proto LANGUAGE cpp PROTOS ${SOILSWEEP_PROTO_FILES}
                   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
@@ -12,7 +14,11 @@ target_link_libraries(soilsweep_proto PUBLIC protobuf::libprotobuf)
 # Spec handling on top of the generated code: load (text format / JSON), --set overrides by
 # reflection, validation with field-naming errors, canonical text and job key.
 add_library(soilsweep_spec STATIC
-  spec/spec.cpp
+  spec/load.cpp
+  spec/set.cpp
+  spec/validate.cpp
+  spec/canonical.cpp
 )
+target_compile_definitions(soilsweep_spec PRIVATE SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(soilsweep_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_spec PUBLIC soilsweep_proto PRIVATE soilsweep_flags)
