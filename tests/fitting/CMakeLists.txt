@@ -1,1 +1,7 @@
 # tests for fitting
+add_executable(fitting_tests
+  test_bernstein.cpp
+)
+target_link_libraries(fitting_tests PRIVATE soilsweep_fitting soilsweep_flags GTest::gtest_main)
+target_compile_definitions(fitting_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
+gtest_discover_tests(fitting_tests DISCOVERY_TIMEOUT 60)
