@@ -39,6 +39,7 @@ add_subdirectory(db)
 add_subdirectory(scheduler)
 add_subdirectory(worker)
 add_subdirectory(cli)
+include(cmake/CheckGraph.cmake)
 
 if(SOILSWEEP_BUILD_TESTS)
   enable_testing()
