@@ -2,6 +2,20 @@
 # heartbeats, retries, persistence through db/, the ZeroMQ broker. Must not depend on dem/.
 add_library(soilsweep_scheduler STATIC
   src/expand.cpp
+  src/curve_auth.cpp
+  src/clock.cpp
+  src/job_book.cpp
+  src/broker.cpp
+  src/broker_client.cpp
+  src/client.cpp
 )
 target_include_directories(soilsweep_scheduler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_scheduler PUBLIC soilsweep_spec soilsweep_proto PRIVATE soilsweep_flags)
+target_link_libraries(soilsweep_scheduler PUBLIC soilsweep_zmq PRIVATE spdlog::spdlog)
+target_link_libraries(soilsweep_scheduler PUBLIC soilsweep_db)
+
+# CURVE key files and socket options (header-only, curve_keys.hpp): for worker/ and cli/, which use it
+# without linking soilsweep_scheduler (and so without db/). Transport security, deploy issue.
+add_library(soilsweep_curve_keys INTERFACE)
+target_include_directories(soilsweep_curve_keys INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(soilsweep_curve_keys INTERFACE soilsweep_zmq)
