@@ -1,0 +1,35 @@
+#pragma once
+// Every number of the sweep service, with its default (documented in docs/service.md).
+// In the spirit of the zguide's ppworker: named constants for heartbeat interval, liveness, back-off.
+#include <cstdint>
+#include <string>
+
+#include "soilsweep/proto/protocol.hpp"
+
+namespace soilsweep::scheduler {
+
+inline constexpr double kDefaultHeartbeatIntervalS = 1.0;  // both directions
+inline constexpr int kDefaultLiveness = 5;                 // missed heartbeats before a peer is lost
+inline constexpr double kDefaultLeaseGraceS = 60.0;        // lease kept this long after the last heartbeat
+inline constexpr int kDefaultMaxAttempts = 3;              // leases per job (hand-backs do not count)
+inline constexpr int kDefaultMaxDeterministicFailures = 2; // reported simulation failures before `failed`
+inline constexpr double kDefaultStopWaitS = 10.0;          // SIGTERM: wait this long for in-flight results
+inline constexpr int kDefaultLingerMs = 1000;              // finite linger on every socket
+
+struct Config {
+  std::string db_path;
+  std::string worker_endpoint = "tcp://*:5555";  // ROUTER for workers (bind)
+  std::string client_endpoint = "tcp://*:5556";  // ROUTER for submit / status / cancel (bind)
+  std::string engine_version;                    // job keys are computed with it; workers must match
+  double heartbeat_interval_s = kDefaultHeartbeatIntervalS;
+  int liveness = kDefaultLiveness;
+  double lease_grace_s = kDefaultLeaseGraceS;
+  int max_attempts = kDefaultMaxAttempts;
+  int max_deterministic_failures = kDefaultMaxDeterministicFailures;
+  double stop_wait_s = kDefaultStopWaitS;
+  int linger_ms = kDefaultLingerMs;
+  std::int64_t max_message_bytes = protocol::kDefaultMaxMessageBytes;
+  int db_busy_timeout_ms = 10000;
+};
+
+}  // namespace soilsweep::scheduler

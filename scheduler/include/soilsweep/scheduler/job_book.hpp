@@ -1,0 +1,77 @@
+#pragma once
+// The job state machine: which transition happens when, persisted through db/ before anything is
+// acknowledged. No sockets here (broker.hpp owns them), so every rule is testable with a ManualClock.
+//
+//   queued --lease--> leased --result (current token)--> done
+//                       |  \--failure--> queued (retry) | failed (attempts or failures exhausted)
+//                       |  \--hand back--> queued (the attempt is not counted)
+//                       |  \--lease expired (no heartbeat for lease_grace_s)--> queued | failed
+//                       \--sweep cancelled--> cancelled
+// A lease token is drawn per attempt; a message carrying any other token is stale.
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "soilsweep/db/database.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/proto/protocol.pb.h"
+#include "soilsweep/scheduler/clock.hpp"
+#include "soilsweep/scheduler/config.hpp"
+
+namespace soilsweep::scheduler {
+
+class JobBook {
+ public:
+  JobBook(db::Database& db, const Config& cfg, const Clock& clock);
+
+  // Expands the (resolved) sweep and writes it with its jobs. Throws spec::SpecError for a bad sweep
+  // and db::Error for a conflicting one; nothing is written then.
+  v1::SubmitReply submit(const v1::SubmitRequest& req);
+
+  // Leases the oldest runnable job to `worker_id` (committed before it returns), or nullopt.
+  std::optional<v1::Assign> lease(const std::string& worker_id);
+
+  // Each returns the reply to send (committed first), or nullopt when the message must be dropped
+  // (unknown job): `why` then says what was wrong.
+  std::optional<v1::SchedulerMessage> on_result(const std::string& worker_id, const v1::WorkerResult& m,
+                                                std::string& why);
+  std::optional<v1::SchedulerMessage> on_failure(const std::string& worker_id, const v1::WorkerFailure& m,
+                                                 std::string& why);
+  std::optional<v1::SchedulerMessage> on_hand_back(const std::string& worker_id, const v1::WorkerHandBack& m,
+                                                   std::string& why);
+
+  enum class Renewal {
+    Renewed,   // the lease is held under this token; its expiry moved to now + lease_grace_s
+    Finished,  // its result is stored under this token (the worker will get the Ack on re-send)
+    Revoke,    // the token is stale or the job is no longer running: tell the worker to stop
+    Unknown,   // no such job
+  };
+  Renewal renew(const std::string& worker_id, const std::string& job_key, std::uint64_t token);
+
+  // Re-queues (or fails) jobs whose lease expired; returns them as they were before.
+  std::vector<db::JobRow> expire_leases();
+
+  db::CancelOutcome cancel(const std::string& sweep_name);
+  std::vector<db::SweepCounts> counts(const std::string& sweep_name = {});
+  std::int64_t queued();
+
+  std::int64_t results_stored() const { return results_stored_; }
+
+ private:
+  // Applies the retry policy to a job whose attempt ended without a result.
+  void end_attempt(db::JobRow& j, const std::string& error, bool deterministic);
+
+  db::Database& db_;
+  const Config& cfg_;
+  const Clock& clock_;
+  std::mt19937_64 rng_;
+  std::int64_t results_stored_ = 0;
+};
+
+v1::SchedulerMessage make_ack(const std::string& job_key, std::uint64_t token, v1::Ack::Kind kind);
+v1::SchedulerMessage make_reject(const std::string& job_key, std::uint64_t token, const std::string& reason);
+v1::SchedulerMessage make_revoke(const std::string& job_key, std::uint64_t token, const std::string& reason);
+
+}  // namespace soilsweep::scheduler
