@@ -11,7 +11,11 @@ ModelFit fit_bernstein_model(std::span<const double> z_m, std::span<const double
                              const FitOptions& opt) {
   ModelFit fit;
   fit.model = "bernstein";
-  detail::Points pts = detail::select_window(z_m, p_pa, opt.z_min_m, opt.z_max_m);
+  if (!opt.clusters.empty() && opt.clusters.size() != z_m.size()) {
+    fit.message = "FitOptions::clusters must hold one id per point";
+    return fit;
+  }
+  detail::Points pts = detail::select_window(z_m, p_pa, opt.z_min_m, opt.z_max_m, opt.clusters);
   const bool rel = opt.errors == ErrorModel::relative;
   if (rel) pts = detail::positive_only(pts);
   fit.z_min_m = pts.z_min;
@@ -40,6 +44,7 @@ ModelFit fit_bernstein_model(std::span<const double> z_m, std::span<const double
   LsqProblem prob;
   prob.num_params = 2;
   prob.num_residuals = m;
+  prob.clusters = pts.g;
   auto model = [&](const Eigen::VectorXd& x, size_t i) {
     return std::exp(ln_p0 + x[0] + x[1] * lz[i]);
   };

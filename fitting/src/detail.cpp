@@ -7,7 +7,8 @@
 
 namespace soilsweep::fitting::detail {
 
-Points select_window(std::span<const double> z, std::span<const double> p, double z_lo, double z_hi) {
+Points select_window(std::span<const double> z, std::span<const double> p, double z_lo, double z_hi,
+                     std::span<const int> g) {
   Points out;
   const size_t n = std::min(z.size(), p.size());
   for (size_t i = 0; i < n; ++i) {
@@ -16,6 +17,7 @@ Points select_window(std::span<const double> z, std::span<const double> p, doubl
     if (z_hi > 0 && z[i] > z_hi) continue;
     out.z.push_back(z[i]);
     out.p.push_back(p[i]);
+    if (g.size() == n) out.g.push_back(g[i]);
   }
   if (!out.z.empty()) {
     out.z_min = *std::min_element(out.z.begin(), out.z.end());
@@ -31,6 +33,7 @@ Points positive_only(const Points& pts) {
     if (pts.p[i] > 0) {
       out.z.push_back(pts.z[i]);
       out.p.push_back(pts.p[i]);
+      if (!pts.g.empty()) out.g.push_back(pts.g[i]);
     }
   if (!out.z.empty()) {
     out.z_min = *std::min_element(out.z.begin(), out.z.end());

@@ -12,12 +12,15 @@ namespace soilsweep::fitting::detail {
 
 struct Points {
   std::vector<double> z, p;
+  std::vector<int> g;  // cluster id per point (empty when none given)
   double z_min = 0, z_max = 0, p_abs_max = 0;
   size_t size() const { return z.size(); }
 };
 
 // Points with z_lo < z (z > 0 always) and z <= z_hi (z_hi <= 0: no upper bound), finite only.
-Points select_window(std::span<const double> z, std::span<const double> p, double z_lo, double z_hi);
+// `g` (optional, one per input point) is carried along.
+Points select_window(std::span<const double> z, std::span<const double> p, double z_lo, double z_hi,
+                     std::span<const int> g = {});
 
 // The points of `pts` with p > 0 (for log-residual fits).
 Points positive_only(const Points& pts);

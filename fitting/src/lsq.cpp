@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "soilsweep/fitting/stats.hpp"
 
@@ -172,9 +173,38 @@ LsqResult solve_least_squares(const LsqProblem& prob, const Eigen::VectorXd& x0,
   Eigen::MatrixXd v = svd.matrixV();
   Eigen::MatrixXd inv = v * s.array().square().inverse().matrix().asDiagonal() * v.transpose();
   const Eigen::VectorXd dinv = norms.cwiseInverse();
-  res.cov = res.sigma2 * (dinv.asDiagonal() * inv * dinv.asDiagonal());
+  const Eigen::MatrixXd bread = dinv.asDiagonal() * inv * dinv.asDiagonal();  // (J^T W J)^-1
+  res.t_dof = res.dof;
+  if (prob.clusters.empty()) {
+    res.cov = res.sigma2 * bread;
+  } else {
+    if (static_cast<int>(prob.clusters.size()) != prob.num_residuals) {
+      res.message = "cluster ids must be one per residual";
+      return res;
+    }
+    // Cluster-robust sandwich: B (sum_g s_g s_g^T) B, s_g = J_g^T W r_g, with the CR1 factor.
+    std::map<int, Eigen::VectorXd> score;
+    const Eigen::VectorXd wr = w.cwiseSqrt().cwiseProduct(r);  // jac is already sqrt(w)-scaled
+    for (int i = 0; i < prob.num_residuals; ++i) {
+      auto it = score.try_emplace(prob.clusters[static_cast<size_t>(i)], Eigen::VectorXd::Zero(prob.num_params)).first;
+      it->second += jac.row(i).transpose() * wr[i];
+    }
+    const int g = static_cast<int>(score.size());
+    res.clusters = g;
+    if (g <= prob.num_params) {
+      res.message = "too few independent clusters (" + std::to_string(g) + ") for " +
+                    std::to_string(prob.num_params) + " parameters";
+      return res;
+    }
+    Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(prob.num_params, prob.num_params);
+    for (const auto& [id, sg] : score) meat += sg * sg.transpose();
+    const double n = prob.num_residuals, k = prob.num_params;
+    const double cr1 = (g / (g - 1.0)) * ((n - 1) / (n - k));
+    res.cov = cr1 * (bread * meat * bread);
+    res.t_dof = g - 1;
+  }
   res.se = res.cov.diagonal().cwiseMax(0.0).cwiseSqrt();
-  res.t_quantile = student_t_quantile(0.5 + 0.5 * opt.confidence, res.dof);
+  res.t_quantile = student_t_quantile(0.5 + 0.5 * opt.confidence, res.t_dof);
   res.ok = true;
   return res;
 }

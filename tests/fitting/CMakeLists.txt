@@ -1,6 +1,8 @@
 # tests for fitting
 add_executable(fitting_tests
   test_bernstein.cpp
+  test_bekker.cpp
+  test_measured.cpp
 )
 target_link_libraries(fitting_tests PRIVATE soilsweep_fitting soilsweep_flags GTest::gtest_main)
 target_compile_definitions(fitting_tests PRIVATE ${SOILSWEEP_TEST_DEFS})

@@ -35,6 +35,9 @@ struct FitOptions {
   Robust robust = Robust::none;  // robust (IRLS) weights against outliers, see lsq.hpp
   double confidence = 0.95;
   ErrorModel errors = ErrorModel::absolute;
+  // Optional, one per input point: the trial each point belongs to. Given, the intervals are
+  // cluster-robust (trials, not points, are the independent units; see lsq.hpp).
+  std::vector<int> clusters;
 };
 
 // Non-linear least squares of sum (p - k z^n)^2 (or of log residuals, ErrorModel::relative)

@@ -20,6 +20,10 @@ struct LsqProblem {
   std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& r)> residuals;
   // J(x) = dr/dx, num_residuals x num_params. Empty: forward differences are used.
   std::function<void(const Eigen::VectorXd& x, Eigen::MatrixXd& jac)> jacobian;
+  // Optional cluster id per residual (e.g. the trial a measured point belongs to). When given,
+  // residuals are taken as independent only between clusters: the covariance is the
+  // cluster-robust sandwich (CR1) and intervals use t with (clusters - 1) dof.
+  std::vector<int> clusters;
 };
 
 enum class Robust {
@@ -43,7 +47,9 @@ struct LsqResult {
   Eigen::VectorXd x;            // optimum (scaled parameters)
   Eigen::MatrixXd cov;          // covariance of x: s^2 (J^T W J)^-1, s^2 = SSE_w / dof
   Eigen::VectorXd se;           // sqrt(diag(cov))
-  double t_quantile = 0;        // two-sided quantile of Student t with dof degrees of freedom
+  double t_quantile = 0;        // two-sided quantile of Student t with t_dof degrees of freedom
+  double t_dof = 0;             // dof (independent residuals) or clusters - 1
+  int clusters = 0;             // distinct clusters (0 without clustering)
   double sse = 0;               // sum of (weighted) squared residuals at the optimum
   double sigma2 = 0;            // residual variance estimate s^2
   int points = 0, dof = 0;
