@@ -3,9 +3,12 @@ add_executable(soilsweep
   main.cpp
   cmd_spec.cpp
   cmd_sweep_expand.cpp
+  cmd_run.cpp
 )
 target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep_scheduler
                       CLI11::CLI11 spdlog::spdlog)
+# run/verify (DEM engine): the engine and the SimSpec -> Config mapping.
+target_link_libraries(soilsweep PRIVATE soilsweep_simconfig soilsweep_dem)
 install(TARGETS soilsweep RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION share/soilsweep/presets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sweeps/ DESTINATION share/soilsweep/sweeps)

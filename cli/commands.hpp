@@ -4,6 +4,7 @@
 
 namespace soilsweep::cli {
 // Registration functions; add one line per command (keep alphabetical).
+void register_run(CLI::App& app);
 void register_spec(CLI::App& app);
 void register_sweep_expand(CLI::App& app);
 

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
   // Registration order is the order in --help.
+  soilsweep::cli::register_run(app);
   soilsweep::cli::register_spec(app);
   soilsweep::cli::register_sweep_expand(app);
   try {

@@ -1,1 +1,16 @@
-# soilsweep dem module (see docs/DESIGN.md)
+# soilsweep dem module (see docs/DESIGN.md): the DEM engine. No ZeroMQ, SQLite or Protobuf here.
+add_library(soilsweep_dem STATIC
+  src/bed.cpp
+  src/bevameter.cpp
+  src/clump.cpp
+  src/config.cpp
+  src/contact_law.cpp
+  src/forces.cpp
+  src/neighbor.cpp
+  src/world.cpp
+)
+target_include_directories(soilsweep_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(soilsweep_dem PUBLIC OpenMP::OpenMP_CXX PRIVATE soilsweep_flags spdlog::spdlog)
+# The force loop is the hot path: let the compiler contract multiply-adds (still deterministic
+# for a given binary and thread count).
+target_compile_options(soilsweep_dem PRIVATE $<$<CONFIG:Release>:-O3>)

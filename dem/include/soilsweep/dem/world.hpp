@@ -1,0 +1,195 @@
+#pragma once
+// The simulation state and the time step of the DEM engine: rigid multi-sphere bodies, analytic
+// geometries (planes and finite discs), a Verlet pair list with per-pair contact history, and the
+// velocity-Verlet / Richardson integrator. run_bevameter() drives one World; tests, `soilsweep
+// verify` and the benchmarks build small Worlds directly.
+//
+// Data layout (STYLE.md habit 4). The force loop gathers a neighbour j at random, so each sphere's
+// hot state is one 128-byte record (2 cache lines: position+radius, velocity+body mass, angular
+// velocity+material, body-frame-to-world offset); forces are accumulated in a 64-byte record per
+// sphere and thread. Body (clump) state is kept in separate arrays that only the integrator reads.
+// Bytes: 128 (state) + 64 per thread (accumulator) + 24 (position at last build) + 4 (body) per
+// sphere; per pair-list entry 4 (j) + 1 (active flag) + 8*H (history: H = 3 Hertz-Mindlin, 5 EEPA)
+// (+1 image code when periodic).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "soilsweep/dem/clump.hpp"
+#include "soilsweep/dem/config.hpp"
+#include "soilsweep/dem/contact_law.hpp"
+#include "soilsweep/dem/vecmath.hpp"
+
+namespace soilsweep::dem {
+
+// A kinematic geometry. Plane: `point` on it, `normal` (unit) pointing to the particle side;
+// particles interact with the half-space behind it. Disc: a finite solid cylinder with centre
+// `point`, unit axis `normal`, `radius` and `thickness` (face, side and rim, PHYSICS.md 10).
+struct Geometry {
+  enum class Kind { Plane, Disc };
+  Kind kind = Kind::Plane;
+  V3 point, normal{0, 0, 1};
+  double radius = 0, thickness = 0;
+  V3 velocity;              // translation, m/s (moved by the World every step)
+  bool active = true;
+  // output of the last force evaluation: force and torque (about `point`) of particles on it
+  V3 force, torque;
+};
+
+struct WorldSettings {
+  double dt = 1e-5;
+  V3 gravity{0, 0, -9.81};
+  double skin = 0.001;
+  int threads = 1;
+  ContactLaw law = ContactLaw::HertzMindlin;
+  bool periodic_x = false, periodic_y = false;
+  double period_x = 0, period_y = 0;  // domain [0, L) in each periodic direction
+  double max_overlap_fraction = 0.5;  // blow-up guard (overlap / smaller radius)
+  double max_speed = 1e30;            // blow-up guard, m/s
+};
+
+struct SphereState {  // 128 bytes, hot in the force loop
+  double x, y, z, r;
+  double vx, vy, vz, m;      // velocity of the sphere centre, mass of its body
+  double wx, wy, wz, mat;    // body angular velocity, material index
+  double ox, oy, oz, pad;    // world offset from the body centre of mass
+};
+struct SphereAcc {  // 64 bytes per sphere and thread
+  double fx, fy, fz, tx, ty, tz, mroll, pad;  // force, torque about the sphere centre, rolling torque magnitude
+};
+
+struct WorldStats {
+  std::int64_t rebuilds = 0;
+  std::int64_t pairs = 0;          // pair-list entries at the last build
+  std::int64_t contacts = 0;       // sphere-sphere contacts at the last force evaluation
+  std::int64_t wall_contacts = 0;
+  double max_overlap_fraction = 0; // at the last force evaluation
+};
+
+class World {
+ public:
+  explicit World(const WorldSettings& s);
+
+  int add_material(const Material& m);         // index <= 255
+  void set_wall_material(const WallMaterial& w) { wall_ = w; params_dirty_ = true; }
+  int add_template(const ClumpTemplate& t);
+  const ClumpTemplate& template_at(int t) const { return tmpls_[static_cast<std::size_t>(t)]; }
+  // Adds a body of template `tmpl` scaled by `scale` (all lengths) at centre of mass X.
+  int add_body(int tmpl, double scale, int material, V3 X, Quat q = {}, V3 V = {}, V3 omega = {});
+  int add_geometry(const Geometry& g);
+  Geometry& geometry(int g) { return geoms_[static_cast<std::size_t>(g)]; }
+  const Geometry& geometry(int g) const { return geoms_[static_cast<std::size_t>(g)]; }
+  int num_geometries() const { return static_cast<int>(geoms_.size()); }
+  // Call after changing a geometry's position or activity other than through its velocity.
+  void geometry_changed() { need_rebuild_ = true; }
+  // Deletes the bodies with remove[b] != 0; contact history of the others is kept.
+  void remove_bodies(const std::vector<char>& remove);
+  // Reorders bodies along a space-filling order of cells (cache locality); history is kept.
+  void sort_spatially();
+
+  void step(std::int64_t n = 1);
+  // Forces for the current state without moving (also done by the first step()).
+  void evaluate_forces();
+
+  // --- state access -----------------------------------------------------------------------
+  std::size_t num_bodies() const { return X_.size(); }
+  std::size_t num_spheres() const { return st_.size(); }
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double dt() const { return s_.dt; }
+  void set_dt(double dt) { s_.dt = dt; }
+  void set_gravity(V3 g) { s_.gravity = g; }
+  const WorldSettings& settings() const { return s_; }
+  V3 position(std::size_t b) const { return X_[b]; }
+  V3 velocity(std::size_t b) const { return V_[b]; }
+  V3 omega(std::size_t b) const { return W_[b]; }
+  V3 angular_momentum(std::size_t b) const { return L_[b]; }
+  Quat orientation(std::size_t b) const { return q_[b]; }
+  double mass(std::size_t b) const { return mass_[b]; }
+  V3 principal_inertia(std::size_t b) const { return Ib_[b]; }
+  V3 force(std::size_t b) const { return F_[b]; }
+  std::int64_t body_id(std::size_t b) const { return id_[b]; }
+  int body_material(std::size_t b) const { return bmat_[b]; }
+  void set_velocity(std::size_t b, V3 v) { V_[b] = v; }
+  void set_omega(std::size_t b, V3 w);
+  std::size_t sphere_begin(std::size_t b) const { return static_cast<std::size_t>(sbeg_[b]); }
+  std::size_t sphere_end(std::size_t b) const { return static_cast<std::size_t>(sbeg_[b + 1]); }
+  const SphereState& sphere(std::size_t s) const { return st_[s]; }
+  int sphere_body(std::size_t s) const { return sbody_[s]; }
+  double max_sphere_radius() const;
+  double min_sphere_radius() const;
+  const ClumpTemplate& body_template(std::size_t b) const { return tmpls_[static_cast<std::size_t>(btmpl_[b])]; }
+  double body_scale(std::size_t b) const { return scale_[b]; }
+  const WorldStats& stats() const { return stats_; }
+  const PairParams& pair_params(int mi, int mj);
+  const PairParams& wall_params(int mi);
+
+  double kinetic_energy() const;                  // translational + rotational, J
+  double elastic_energy();                        // normal elastic energy of all contacts (Hertz), J
+  // Bytes of the hot per-sphere and per-pair data (for the benchmark report).
+  std::size_t bytes_per_sphere() const;
+  std::size_t bytes_per_pair() const;
+
+ private:
+  template <ContactLaw L, bool Periodic, bool Rolling>
+  void pair_forces(int tid);
+  template <ContactLaw L, bool Rolling>
+  void wall_forces(int tid);
+  void compute_forces();
+  void build_lists();
+  void transfer_history();
+  void remap_spheres(const std::vector<int>& old_to_new, std::size_t new_count);
+  void update_params();
+  void update_sphere(std::size_t b);
+  void kick(double half_dt);
+  void drift();
+  int nthreads() const { return s_.threads; }
+
+  WorldSettings s_;
+  std::vector<Material> mats_;
+  WallMaterial wall_;
+  std::vector<PairParams> pp_, wp_;  // pp_[mi * nm + mj], wp_[mi]
+  bool params_dirty_ = true;
+  std::vector<ClumpTemplate> tmpls_;
+  std::vector<Geometry> geoms_;
+  std::vector<V3> gbuild_;           // geometry positions at the last build
+
+  // bodies
+  std::vector<V3> X_, V_, L_, W_, Ib_, F_, T_;
+  std::vector<Quat> q_;
+  std::vector<double> mass_, scale_, mroll_;
+  std::vector<int> btmpl_, sbeg_;
+  std::vector<std::uint8_t> bmat_;
+  std::vector<std::int64_t> id_;
+  std::int64_t next_id_ = 0;
+
+  // spheres
+  std::vector<SphereState> st_;
+  std::vector<std::vector<SphereAcc>> acc_;  // per thread
+  std::vector<V3> xbuild_;
+  std::vector<int> sbody_;
+
+  // pair list (CSR by sphere i, neighbours j > i sorted) with history; wall list sorted by (i, g)
+  std::vector<int> row_, pj_;
+  std::vector<std::uint8_t> pact_, pimg_;
+  std::vector<double> ph_;
+  std::vector<int> wi_;
+  std::vector<std::uint8_t> wg_, wact_;
+  std::vector<double> wh_;
+  // previous lists, kept for the history transfer of a rebuild
+  std::vector<int> orow_, opj_, owi_;
+  std::vector<std::uint8_t> opact_, owg_, owact_;
+  std::vector<double> oph_, owh_;
+  std::vector<int> row_split_, wall_split_;  // thread partitions, balanced by entries
+  std::vector<V3> gacc_;                     // per thread and geometry: force, torque
+  std::vector<double> tmax_;                 // per thread: max overlap fraction
+  std::vector<int> tmax_sphere_;
+  std::vector<std::int64_t> tcont_, twcont_;
+
+  bool need_rebuild_ = true, forces_valid_ = false;
+  double time_ = 0;
+  std::int64_t steps_ = 0;
+  WorldStats stats_;
+};
+
+}  // namespace soilsweep::dem

@@ -1,0 +1,353 @@
+// The virtual bevameter (DESIGN.md "The virtual bevameter"; paper section 5): fill, settle,
+// trim, pre-compress and withdraw, penetrate at constant speed, porosity at first contact.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "soilsweep/dem/bed.hpp"
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/dem/world.hpp"
+
+namespace soilsweep::dem {
+
+const char* engine_version() { return "soilsweep-dem 1.0"; }
+
+const char* stage_name(Stage s) {
+  switch (s) {
+    case Stage::Fill: return "fill";
+    case Stage::Settle: return "settle";
+    case Stage::Trim: return "trim";
+    case Stage::Precompress: return "precompress";
+    case Stage::Penetrate: return "penetrate";
+    case Stage::Done: return "done";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Assumed solid fraction of a settled bed, used only to choose how many particles to insert.
+constexpr double kSettledSolidFraction = 0.58;
+// Extra particles inserted so that the settled bed reaches the trim height.
+constexpr double kFillMargin = 1.25;
+// Solid fraction of the random insertion region (random sequential insertion stays well below jamming).
+constexpr double kInsertSolidFraction = 0.22;
+
+struct Runner {
+  const Config& cfg;
+  const Control& ctl;
+  World& w;
+  Result& res;
+  std::mt19937_64 rng;
+  int floor_g = -1, side_g[4] = {-1, -1, -1, -1}, comp_g = -1, plate_g = -1;
+  std::int64_t save_steps = 1;
+  std::int64_t vtk_counter = 0, save_counter = 0;
+  Clock::time_point t0 = Clock::now();
+  std::int64_t sphere_steps = 0;
+
+  Runner(const Config& c, const Control& k, World& world, Result& r)
+      : cfg(c), ctl(k), w(world), res(r), rng(c.numerics.seed) {}
+
+  void set_stage(Stage s) {
+    if (ctl.progress) ctl.progress->stage.store(static_cast<int>(s));
+    spdlog::info("stage {} at t = {:.4f} s ({} particles, {} spheres)", stage_name(s), w.time(), w.num_bodies(),
+                 w.num_spheres());
+  }
+
+  // Advances n steps in chunks, publishing progress, polling cancel, writing VTK frames.
+  void advance(std::int64_t n) {
+    while (n > 0) {
+      const std::int64_t chunk = std::min<std::int64_t>(n, save_steps - (w.steps() % save_steps));
+      w.step(chunk);
+      sphere_steps += chunk * static_cast<std::int64_t>(w.num_spheres());
+      n -= chunk;
+      if (w.steps() % save_steps == 0) on_save_point();
+      if (ctl.cancel && ctl.cancel->load()) throw Cancelled("run cancelled at step " + std::to_string(w.steps()));
+      if (ctl.progress) {
+        ctl.progress->sim_time_s.store(w.time());
+        ctl.progress->steps.store(w.steps());
+        const double el = seconds_since(t0);
+        if (el > 0) ctl.progress->sphere_steps_per_s.store(static_cast<double>(sphere_steps) / el);
+      }
+    }
+  }
+
+  void on_save_point() {
+    ++save_counter;
+    if (cfg.output.vtk_every > 0 && !cfg.output.vtk_dir.empty() && save_counter % cfg.output.vtk_every == 0) {
+      char name[64];
+      std::snprintf(name, sizeof name, "particles_%06lld.vtk", static_cast<long long>(vtk_counter++));
+      write_vtk(w, (std::filesystem::path(cfg.output.vtk_dir) / name).string());
+    }
+  }
+
+  double mean_ke() const { return w.num_bodies() ? w.kinetic_energy() / static_cast<double>(w.num_bodies()) : 0.0; }
+
+  double bed_top() const {
+    double z = 0;
+    for (std::size_t s = 0; s < w.num_spheres(); ++s) z = std::max(z, w.sphere(s).z + w.sphere(s).r);
+    return z;
+  }
+
+  // Settles until the mean KE per particle is below the threshold (after the free-fall time of
+  // the fill region), or until the time limit.
+  void settle(double fall_height, double time_limit) {
+    const double t_start = w.time();
+    const double t_min = std::sqrt(2 * std::max(fall_height, 0.0) / std::max(cfg.gravity_m_s2, 1e-9));
+    const std::int64_t chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.005 / w.dt()));
+    for (;;) {
+      advance(chunk);
+      const double el = w.time() - t_start;
+      const double ke = mean_ke();
+      if (el >= t_min && ke < cfg.bed.settle_ke_per_particle_j) {
+        spdlog::info("settled after {:.3f} s: mean KE {:.3g} J per particle", el, ke);
+        return;
+      }
+      if (el >= time_limit) {
+        spdlog::warn("settle time limit {:.3f} s reached with mean KE {:.3g} J per particle (threshold {:.3g})",
+                     time_limit, ke, cfg.bed.settle_ke_per_particle_j);
+        return;
+      }
+    }
+  }
+
+  // Compression plate from the bed top down by `depth` and back up until clear of the bed.
+  void compress(double depth) {
+    const double speed = cfg.bed.compression_speed_m_s;
+    const double top = bed_top();
+    Geometry& g = w.geometry(comp_g);
+    g.point = {0.5 * cfg.bed.box_length_x_m, 0.5 * cfg.bed.box_length_y_m, top};
+    g.active = true;
+    g.velocity = {0, 0, -speed};
+    w.geometry_changed();
+    advance(static_cast<std::int64_t>(std::ceil(depth / speed / w.dt())));
+    w.geometry(comp_g).velocity = {0, 0, speed};
+    // withdraw to the start height, then until no particle touches it (adhesive contacts break)
+    advance(static_cast<std::int64_t>(std::ceil(depth / speed / w.dt())));
+    const std::int64_t guard = static_cast<std::int64_t>(std::ceil(depth / speed / w.dt())) + 1;
+    for (std::int64_t k = 0; k < guard && std::abs(w.geometry(comp_g).force.z) > 0; k += 10) advance(10);
+    w.geometry(comp_g).velocity = {};
+    w.geometry(comp_g).active = false;
+    w.geometry_changed();
+  }
+};
+
+}  // namespace
+
+Result run_bevameter(const Config& cfg, const Control& ctl) {
+  validate(cfg);
+  Result res;
+  const auto t_run = Clock::now();
+  const double dt = time_step(cfg);
+  const double rmin = smallest_sphere_radius(cfg);
+  WorldSettings ws;
+  ws.dt = dt;
+  ws.gravity = {0, 0, -cfg.gravity_m_s2};
+  ws.skin = cfg.numerics.skin_m > 0 ? cfg.numerics.skin_m : 0.1 * rmin;
+  ws.threads = cfg.numerics.threads;
+  ws.law = cfg.material.contact_law;
+  ws.max_overlap_fraction = cfg.numerics.max_overlap_fraction;
+  ws.max_speed = cfg.numerics.max_speed_m_s;
+  World w(ws);
+  w.set_wall_material(cfg.wall);
+  Runner run(cfg, ctl, w, res);
+  run.save_steps = std::max<std::int64_t>(1, std::llround(cfg.bevameter.save_interval_s / dt));
+  spdlog::info("dt = {:.4g} s (stability limit {:.4g} s), skin {:.4g} m, {} thread(s)", dt, max_stable_time_step(cfg),
+               ws.skin, w.settings().threads);
+
+  const double Lx = cfg.bed.box_length_x_m, Ly = cfg.bed.box_length_y_m;
+  Geometry g;
+  g.point = {0, 0, 0};
+  g.normal = {0, 0, 1};
+  run.floor_g = w.add_geometry(g);
+  g.point = {0, 0, 0}; g.normal = {1, 0, 0}; run.side_g[0] = w.add_geometry(g);
+  g.point = {Lx, 0, 0}; g.normal = {-1, 0, 0}; run.side_g[1] = w.add_geometry(g);
+  g.point = {0, 0, 0}; g.normal = {0, 1, 0}; run.side_g[2] = w.add_geometry(g);
+  g.point = {0, Ly, 0}; g.normal = {0, -1, 0}; run.side_g[3] = w.add_geometry(g);
+  g.point = {0.5 * Lx, 0.5 * Ly, cfg.bed.box_height_m}; g.normal = {0, 0, -1}; g.active = false;
+  run.comp_g = w.add_geometry(g);
+  Geometry plate;
+  plate.kind = Geometry::Kind::Disc;
+  plate.radius = 0.5 * cfg.bevameter.diameter_m;
+  plate.thickness = cfg.bevameter.plate_thickness_m;
+  plate.normal = {0, 0, 1};
+  plate.active = false;
+  run.plate_g = w.add_geometry(plate);
+
+  // ---- layers: fill, settle, optional pre-compression ---------------------------------------
+  std::vector<Layer> layers = cfg.bed.layers;
+  if (layers.empty()) layers.push_back(Layer{cfg.bed.top_layer_height_m, std::nullopt, std::nullopt, 0.0});
+  const double total_budget = cfg.bed.settle_max_time_s * static_cast<double>(layers.size()) +
+                              2 * cfg.bed.precompression_m / std::max(cfg.bed.compression_speed_m_s, 1e-9) +
+                              cfg.bevameter.duration_s;
+  if (ctl.progress) ctl.progress->total_time_s.store(total_budget);
+  double base = 0, thickness_sum = 0;
+  for (std::size_t li = 0; li < layers.size(); ++li) {
+    const Layer& L = layers[li];
+    const Material& m = L.material ? *L.material : cfg.material;
+    const ParticleTemplate& pt = L.particle ? *L.particle : cfg.particle;
+    const int mat = w.add_material(m);
+    const int tmpl = w.add_template(make_template(pt.shape, pt.sphere_radius_m, pt.sphere_spacing_m, m.density_kg_m3));
+    const ClumpTemplate& t = w.template_at(tmpl);
+    // E[s^3] of the truncated normal by sampling (deterministic, separate stream)
+    double es3 = 0;
+    {
+      std::mt19937_64 r2(cfg.numerics.seed + 7777 + li);
+      for (int k = 0; k < 4000; ++k) es3 += std::pow(draw_scale(pt.size, r2), 3);
+      es3 /= 4000;
+    }
+    const double vmean = t.volume_m3 * es3;
+    const bool last = li + 1 == layers.size();
+    thickness_sum += L.thickness_m;
+    const double target_top = last ? std::max(thickness_sum, cfg.bed.top_layer_height_m) : thickness_sum;
+    const double thick = std::max(target_top - base, L.thickness_m);
+    std::int64_t count = (cfg.bed.particle_count > 0 && layers.size() == 1)
+                             ? cfg.bed.particle_count
+                             : static_cast<std::int64_t>(std::ceil(Lx * Ly * thick * kSettledSolidFraction * kFillMargin / vmean));
+    const double need = static_cast<double>(count) * vmean / (Lx * Ly * kInsertSolidFraction);
+    const double region_top = std::max(li == 0 ? cfg.bed.fill_height_m : 0.0, base + need);
+    if (region_top > cfg.bed.fill_height_m + 1e-12)
+      spdlog::info("layer {}: insertion region raised to {:.3f} m to hold {} particles", li, region_top, count);
+    run.set_stage(Stage::Fill);
+    const auto tf = Clock::now();
+    const double top = insert_random(w, tmpl, mat, pt.size, count, {0, 0, base}, {Lx, Ly, region_top}, run.rng);
+    res.fill_s += seconds_since(tf);
+    spdlog::info("layer {}: {} particles inserted up to {:.3f} m", li, count, top);
+    w.sort_spatially();
+    run.set_stage(Stage::Settle);
+    const auto ts = Clock::now();
+    run.settle(top - base, cfg.bed.settle_max_time_s);
+    res.settle_s += seconds_since(ts);
+    if (!last && L.precompression_m > 0) {
+      run.set_stage(Stage::Precompress);
+      run.compress(L.precompression_m);
+    }
+    base = run.bed_top();
+  }
+
+  // ---- trim to the top-layer height, short relaxation, forces on the walls -------------------
+  run.set_stage(Stage::Trim);
+  {
+    std::vector<char> rm(w.num_bodies(), 0);
+    std::size_t n = 0;
+    for (std::size_t b = 0; b < w.num_bodies(); ++b)
+      if (w.position(b).z > cfg.bed.top_layer_height_m) { rm[b] = 1; ++n; }
+    w.remove_bodies(rm);
+    spdlog::info("trimmed {} particles above {:.3f} m; bed top {:.4f} m", n, cfg.bed.top_layer_height_m, run.bed_top());
+    if (run.bed_top() < cfg.bed.top_layer_height_m - 4 * w.max_sphere_radius())
+      spdlog::warn("settled bed top {:.3f} m is below the top-layer height {:.3f} m", run.bed_top(),
+                   cfg.bed.top_layer_height_m);
+  }
+  {
+    const std::int64_t relax = std::max<std::int64_t>(200, static_cast<std::int64_t>(0.02 / dt));
+    run.advance(relax / 2);
+    double base_f = 0, side_f = 0;
+    const std::int64_t nav = relax - relax / 2;
+    for (std::int64_t k = 0; k < nav; ++k) {
+      run.advance(1);
+      base_f += -w.geometry(run.floor_g).force.z;
+      for (int s = 0; s < 4; ++s) side_f += -w.geometry(run.side_g[s]).force.z;
+    }
+    res.base_force_after_settle_n = base_f / static_cast<double>(nav);
+    res.side_walls_vertical_force_after_settle_n = side_f / static_cast<double>(nav);
+    double mass = 0;
+    for (std::size_t b = 0; b < w.num_bodies(); ++b) mass += w.mass(b);
+    res.bed_mass_kg = mass;
+    spdlog::info("bed {:.3f} kg (weight {:.2f} N): base carries {:.2f} N, side walls {:.2f} N", mass,
+                 mass * cfg.gravity_m_s2, res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n);
+  }
+
+  // ---- pre-compression ------------------------------------------------------------------------
+  if (cfg.bed.precompression_m > 0) {
+    run.set_stage(Stage::Precompress);
+    const auto tp = Clock::now();
+    run.compress(cfg.bed.precompression_m);
+    res.precompress_s = seconds_since(tp);
+  }
+
+  // ---- penetration ----------------------------------------------------------------------------
+  run.set_stage(Stage::Penetrate);
+  const auto tpen = Clock::now();
+  const double R = 0.5 * cfg.bevameter.diameter_m, area = M_PI * R * R;
+  const double cx = 0.5 * Lx, cy = 0.5 * Ly;
+  double surface = 0;
+  for (std::size_t s = 0; s < w.num_spheres(); ++s) {
+    const SphereState& p = w.sphere(s);
+    const double dx = p.x - cx, dy = p.y - cy;
+    if (dx * dx + dy * dy <= (R + p.r) * (R + p.r)) surface = std::max(surface, p.z + p.r);
+  }
+  const double ht = 0.5 * cfg.bevameter.plate_thickness_m;
+  {
+    Geometry& P = w.geometry(run.plate_g);
+    P.point = {cx, cy, surface + cfg.bevameter.start_gap_m + ht};
+    P.velocity = {0, 0, -cfg.bevameter.speed_m_s};
+    P.active = true;
+    w.geometry_changed();
+  }
+  const double t_pen0 = w.time();
+  const std::int64_t nsave = std::llround(cfg.bevameter.duration_s / cfg.bevameter.save_interval_s);
+  double z_first = 0, peak = 0;
+  bool touched = false, unloading = false;
+  std::size_t next_unload = 0;
+  std::vector<double> unload_at = cfg.bevameter.unload_at_sinkage_m;
+  std::sort(unload_at.begin(), unload_at.end());
+  const double region_r = 0.5 * cfg.bed.porosity_region_fraction * std::min(Lx, Ly);
+  for (std::int64_t k = 0; k < nsave; ++k) {
+    run.advance(run.save_steps);
+    const Geometry& P = w.geometry(run.plate_g);
+    TraceSample s{};
+    s.t_s = w.time() - t_pen0;
+    s.plate_z_m = P.point.z - ht;
+    s.force_n = P.force.z;
+    s.pressure_pa = s.force_n / area;
+    if (!touched && s.force_n != 0) {
+      touched = true;
+      z_first = s.plate_z_m;
+      const double margin = 2 * w.max_sphere_radius();
+      const Porosity por = measure_porosity(w, cx, cy, region_r, margin, s.plate_z_m - margin,
+                                            cfg.bed.porosity_samples, cfg.numerics.seed);
+      res.porosity = por.union_sampled;
+      res.porosity_stderr = por.stderr_;
+      res.porosity_mass_based = por.mass_based;
+      spdlog::info("first plate contact at z = {:.4f} m: porosity {:.4f} +- {:.4f} (union sampling, {} points, "
+                   "cylinder r = {:.3f} m, z {:.3f}..{:.3f} m), mass-based {:.4f}",
+                   s.plate_z_m, por.union_sampled, por.stderr_, por.samples, region_r, por.z_lo, por.z_hi,
+                   por.mass_based);
+    }
+    s.sinkage_m = touched ? z_first - s.plate_z_m : 0.0;
+    res.trace.push_back(s);
+    // optional unload-reload cycles
+    peak = std::max(peak, s.force_n);
+    Geometry& Pm = w.geometry(run.plate_g);
+    if (!unloading && next_unload < unload_at.size() && touched && s.sinkage_m >= unload_at[next_unload]) {
+      unloading = true;
+      Pm.velocity = {0, 0, cfg.bevameter.speed_m_s};
+    } else if (unloading && s.force_n <= cfg.bevameter.unload_fraction * peak) {
+      unloading = false;
+      ++next_unload;
+      Pm.velocity = {0, 0, -cfg.bevameter.speed_m_s};
+    }
+  }
+  res.penetrate_s = seconds_since(tpen);
+  if (!touched) spdlog::warn("the bevameter plate never touched the bed");
+  run.set_stage(Stage::Done);
+
+  res.spheres = static_cast<std::int64_t>(w.num_spheres());
+  res.particles = static_cast<std::int64_t>(w.num_bodies());
+  res.steps = w.steps();
+  res.dt_s = dt;
+  res.wall_s = seconds_since(t_run);
+  res.sphere_steps_per_s = res.wall_s > 0 ? static_cast<double>(run.sphere_steps) / res.wall_s : 0;
+  return res;
+}
+
+}  // namespace soilsweep::dem
