@@ -6,4 +6,12 @@ target_include_directories(soilsweep_simconfig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(soilsweep_simconfig PUBLIC soilsweep_dem soilsweep_proto PRIVATE soilsweep_flags)
 
 # --- the worker daemon (owned with the service: scheduler/, db/) ---
-# (target soilsweep_worker: added by the sweep-service work)
+add_library(soilsweep_worker STATIC
+  src/daemon.cpp
+  src/spool.cpp
+  src/dem_job.cpp
+)
+target_include_directories(soilsweep_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(soilsweep_worker
+  PUBLIC soilsweep_proto soilsweep_spec soilsweep_dem soilsweep_zmq
+  PRIVATE soilsweep_simconfig soilsweep_fitting soilsweep_flags spdlog::spdlog)
