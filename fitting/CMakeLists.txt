@@ -9,6 +9,10 @@ add_library(soilsweep_fitting
   src/bekker.cpp
   src/measured_csv.cpp
   src/preprocess.cpp
+  src/offset.cpp
+  src/two_segment.cpp
+  src/reece.cpp
+  src/janosi.cpp
 )
 target_include_directories(soilsweep_fitting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_fitting PUBLIC Eigen3::Eigen PRIVATE soilsweep_flags)

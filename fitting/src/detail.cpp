@@ -86,4 +86,40 @@ void fill_goodness(ModelFit& f, const LsqResult& r, std::span<const double> y,
   f.weights.assign(r.weights.data(), r.weights.data() + r.weights.size());
 }
 
+std::vector<Param> map_params(const LsqResult& r, const Eigen::MatrixXd& map,
+                              const std::vector<ParamSpec>& specs) {
+  const Eigen::VectorXd v = map * r.x;
+  const Eigen::MatrixXd cov = map * r.cov * map.transpose();
+  std::vector<Param> out;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    const double se = std::sqrt(std::max(cov(i, i), 0.0));
+    if (specs[j].log) {
+      const double val = std::exp(v[i]);
+      out.push_back(Param{specs[j].name, specs[j].unit, val, val * se, std::exp(v[i] - r.t_quantile * se),
+                          std::exp(v[i] + r.t_quantile * se)});
+    } else {
+      out.push_back(sym_param(specs[j].name, specs[j].unit, v[i], se, r.t_quantile));
+    }
+  }
+  return out;
+}
+
+LsqProblem curve_problem(const Points& pts, int num_params, bool relative,
+                         std::function<double(const Eigen::VectorXd&, double)> model) {
+  LsqProblem prob;
+  prob.num_params = num_params;
+  prob.num_residuals = static_cast<int>(pts.size());
+  prob.clusters = pts.g;
+  const double scale = pts.p_abs_max > 0 ? pts.p_abs_max : 1.0;
+  prob.residuals = [&pts, relative, scale, model](const Eigen::VectorXd& x, Eigen::VectorXd& r) {
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const double m = model(x, pts.z[i]);
+      r[static_cast<Eigen::Index>(i)] =
+          relative ? (m > 0 ? std::log(pts.p[i]) - std::log(m) : NAN) : (pts.p[i] - m) / scale;
+    }
+  };
+  return prob;
+}
+
 }  // namespace soilsweep::fitting::detail

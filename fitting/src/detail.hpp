@@ -1,6 +1,8 @@
 #pragma once
 // Helpers shared by the law implementations (not part of the public face of fitting/).
+#include <Eigen/Core>
 #include <cmath>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -41,5 +43,19 @@ inline Param sym_param(std::string name, std::string unit, double v, double se, 
 // condition number, points, dof, depth range) from a solved problem and its predictions.
 void fill_goodness(ModelFit& f, const LsqResult& r, std::span<const double> y,
                    std::span<const double> yhat, int num_params);
+
+// Maps a solved problem to named physical parameters: row j of `map` applied to x gives the
+// parameter (log = false) or its natural log (log = true; value exp(.), interval exp(. +- t se)).
+struct ParamSpec {
+  std::string name, unit;
+  bool log = false;
+};
+std::vector<Param> map_params(const LsqResult& r, const Eigen::MatrixXd& map,
+                              const std::vector<ParamSpec>& specs);
+
+// Residuals for a model m(x, z) on points: (p - m)/scale (absolute) or ln p - ln m (relative;
+// requires positive p, non-positive m gives a non-finite residual and the solver stops).
+LsqProblem curve_problem(const Points& pts, int num_params, bool relative,
+                         std::function<double(const Eigen::VectorXd&, double)> model);
 
 }  // namespace soilsweep::fitting::detail
