@@ -13,6 +13,7 @@ add_library(soilsweep_fitting
   src/two_segment.cpp
   src/reece.cpp
   src/janosi.cpp
+  src/match.cpp
 )
 target_include_directories(soilsweep_fitting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_fitting PUBLIC Eigen3::Eigen PRIVATE soilsweep_flags)
