@@ -23,7 +23,8 @@ TrialAnalysis analyse_trial(const Trial& tr, const Options& opt) {
   std::vector<bool> spike(n, false), excursion(n, false);
   for (size_t i : a.spikes) spike[i] = true;
   a.unloads = find_unloads(std::span<const double>(tr.z_m.data(), n),
-                           std::span<const double>(tr.p_pa.data(), n), spike, opt.unload_drop);
+                           std::span<const double>(tr.p_pa.data(), n), spike, opt.unload_drop,
+                           opt.window_fraction);
   for (const auto& b : a.unloads)
     for (size_t i = b.start + 1; i < b.end && i < n; ++i) excursion[i] = true;
   double pmax = 0;

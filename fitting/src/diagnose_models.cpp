@@ -130,14 +130,12 @@ ShapeFit fit_shape(std::span<const double> z_m, std::span<const double> p_pa, co
   f.z_hi = d.z_max;
   f.points = m;
 
-  // Grid of z0: z_min - d with d log-spaced over [1e-3, 2] x z_max, plus z0 = 0.
+  // Grid of z0 in [0, z_min): z_min - d with d log-spaced over [1e-3, 1] x z_min, plus 0.
+  // The offset is a seating error, so the contact lies at or after the recorded zero (z0 >= 0).
   std::vector<double> z0s = {0.0};
   if (spec.offset) {
-    z0s.clear();
-    const int J = 48;
-    for (int j = 0; j < J; ++j)
-      z0s.push_back(d.z_min - d.z_max * std::pow(10.0, -3.0 + 3.3 * j / (J - 1)));
-    z0s.push_back(0.0);
+    const int J = spec.knee || spec.gradient ? 20 : 40;  // combined models: coarser grid
+    for (int j = 0; j < J; ++j) z0s.push_back(d.z_min * (1.0 - std::pow(10.0, -3.0 + 3.0 * j / J)));
   }
   double best = std::numeric_limits<double>::infinity(), best_z0 = 0, best_zb = 0, best_xr = 0;
   Eigen::VectorXd best_coef, coef;
@@ -152,7 +150,7 @@ ShapeFit fit_shape(std::span<const double> z_m, std::span<const double> p_pa, co
       zbs.clear();
       const int lo = side - 1, hi = m - side - 1;  // knee between s[i] and s[i+1]
       const int count = hi - lo + 1;
-      const int stride = std::max(1, count / 32);
+      const int stride = std::max(1, count / (spec.offset ? 16 : 32));
       for (int i = lo; i <= hi; i += stride)
         zbs.push_back(std::sqrt(s[static_cast<size_t>(i)] * s[static_cast<size_t>(i) + 1]));
     }
@@ -173,7 +171,9 @@ ShapeFit fit_shape(std::span<const double> z_m, std::span<const double> p_pa, co
     return f;
   }
 
-  // LM refinement in scaled parameters: u = ln((z_min - z0)/z_max), v = ln(zb / zb_start).
+  // LM refinement in scaled parameters: u = ln((z_min - z0)/z_max), v = ln(zb / zb_start);
+  // z0 is clamped at 0, so an optimum on that bound leaves the Jacobian rank-deficient, the
+  // refinement fails and the grid optimum (z0 = 0, no intervals) is kept.
   const Layout L(spec);
   Eigen::VectorXd x0(L.size);
   {
@@ -182,12 +182,12 @@ ShapeFit fit_shape(std::span<const double> z_m, std::span<const double> p_pa, co
     x0[L.n] = best_coef[c++];
     if (spec.knee) x0[L.dn] = best_coef[c++];
     if (spec.gradient) x0[L.g] = best_coef[c++];
-    if (spec.offset) x0[L.u] = std::log((d.z_min - best_z0) / d.z_max);
+    if (spec.offset) x0[L.u] = std::log((d.z_min - best_z0) / d.z_max);  // finite: best_z0 < z_min
     if (spec.knee) x0[L.v] = 0.0;
   }
   const double zb_start = best_zb;
   auto unpack = [&](const Eigen::VectorXd& x, double& z0, double& zb) {
-    z0 = spec.offset ? d.z_min - d.z_max * std::exp(x[L.u]) : 0.0;
+    z0 = spec.offset ? std::max(0.0, d.z_min - d.z_max * std::exp(x[L.u])) : 0.0;
     zb = spec.knee ? zb_start * std::exp(x[L.v]) : 1.0;
   };
   LsqProblem prob;

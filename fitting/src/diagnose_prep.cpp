@@ -128,10 +128,15 @@ MeanTest mean_test(std::span<const double> v) {
 }
 
 std::vector<UnloadBranch> find_unloads(std::span<const double> z_m, std::span<const double> p_pa,
-                                       const std::vector<bool>& skip, double drop) {
+                                       const std::vector<bool>& skip, double drop,
+                                       double floor_fraction) {
   std::vector<UnloadBranch> out;
   const size_t n = std::min(z_m.size(), p_pa.size());
   auto skipped = [&](size_t i) { return i < skip.size() && skip[i]; };
+  double peak = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (!skipped(i)) peak = std::max(peak, p_pa[i]);
+  const double p_floor = floor_fraction * peak;
   double pmax = -std::numeric_limits<double>::infinity();
   size_t u = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -141,7 +146,7 @@ std::vector<UnloadBranch> find_unloads(std::span<const double> z_m, std::span<co
       u = i;
       continue;
     }
-    if (!(pmax > 0) || p_pa[i] >= (1.0 - drop) * pmax) continue;
+    if (!(pmax >= p_floor) || !(pmax > 0) || p_pa[i] >= (1.0 - drop) * pmax) continue;
     UnloadBranch b;
     b.start = u;
     b.z_u = z_m[u];
@@ -152,8 +157,15 @@ std::vector<UnloadBranch> find_unloads(std::span<const double> z_m, std::span<co
     b.bottom = u;
     for (size_t j = u + 1; j < end; ++j)
       if (!skipped(j) && p_pa[j] < p_pa[b.bottom]) b.bottom = j;
+    // Unloading begins where the sinkage peaks (the running pressure maximum may sit a noisy
+    // point or two earlier); the branch runs from there down to the pressure minimum.
+    size_t top = u;
+    for (size_t j = u; j <= b.bottom; ++j)
+      if (!skipped(j) && z_m[j] > z_m[top]) top = j;
+    b.z_u = z_m[top];
+    b.p_u = p_pa[top];
     std::vector<double> zz, pp;
-    for (size_t j = u; j <= b.bottom; ++j) {
+    for (size_t j = top; j <= b.bottom; ++j) {
       if (skipped(j)) continue;
       zz.push_back(z_m[j]);
       pp.push_back(p_pa[j]);

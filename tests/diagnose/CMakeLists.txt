@@ -1,1 +1,11 @@
-# tests for diagnose
+# tests for diagnose (issue 7): planted effects in seeded synthetic data, clean controls, CLI.
+add_library(diagnose_synth STATIC synth.cpp)
+target_link_libraries(diagnose_synth PUBLIC soilsweep_diagnose PRIVATE soilsweep_flags)
+target_compile_definitions(diagnose_synth PRIVATE ${SOILSWEEP_TEST_DEFS})
+
+add_executable(diagnose_tests
+  test_detectors.cpp
+)
+target_link_libraries(diagnose_tests PRIVATE diagnose_synth soilsweep_diagnose soilsweep_flags GTest::gtest_main)
+target_compile_definitions(diagnose_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
+gtest_discover_tests(diagnose_tests DISCOVERY_TIMEOUT 60)

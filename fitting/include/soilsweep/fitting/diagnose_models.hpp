@@ -75,10 +75,12 @@ struct UnloadBranch {
   int points = 0;                           // unload points used for the slope
   bool ok = false;
 };
-// Excursions whose pressure falls below (1 - drop) x the running maximum; `skip` marks points
-// to ignore (spikes). Slopes are fitted by linear regression of p on z over the unloading part.
+// Excursions whose pressure falls below (1 - drop) x the running maximum, counted only once that
+// maximum exceeds floor_fraction x the trace's peak (contact noise is no unloading); `skip` marks
+// points to ignore (spikes). Slopes: linear regression of p on z over the unloading part.
 std::vector<UnloadBranch> find_unloads(std::span<const double> z_m, std::span<const double> p_pa,
-                                       const std::vector<bool>& skip, double drop);
+                                       const std::vector<bool>& skip, double drop,
+                                       double floor_fraction);
 
 // Simple linear regression y = c0 + c1 x with standard errors (residual based).
 struct LinReg {

@@ -1,0 +1,213 @@
+// Synthetic measured data with one planted effect (see synth.hpp).
+#include "synth.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+namespace soilsweep::diagnose_test {
+namespace {
+
+struct SoilRow {
+  std::string name, source;
+  double n = 0, kc = 0, kphi = 0;  // SI
+};
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool q = false;
+  for (char ch : line) {
+    if (ch == '"') q = !q;
+    else if (ch == ',' && !q) { out.push_back(cur); cur.clear(); }
+    else cur += ch;
+  }
+  out.push_back(cur);
+  return out;
+}
+
+const std::vector<SoilRow>& soils() {
+  static const std::vector<SoilRow> rows = [] {
+    std::ifstream in(std::string(SOILSWEEP_SHARED_DIR) + "/data/soils.csv");
+    if (!in) throw std::runtime_error("cannot open shared/data/soils.csv");
+    std::string line;
+    std::getline(in, line);
+    std::vector<SoilRow> v;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      const auto f = split_csv(line);
+      SoilRow s;
+      s.name = f.at(0);
+      s.n = std::stod(f.at(1));
+      s.kc = std::stod(f.at(2)) * 1e3;
+      s.kphi = std::stod(f.at(3)) * 1e3;
+      s.source = f.size() > 9 ? f[9] : "";
+      v.push_back(s);
+    }
+    return v;
+  }();
+  return rows;
+}
+
+// Soils for the generator: positive moduli and an exponent in [n_lo, n_hi].
+std::vector<SoilRow> eligible(double n_lo, double n_hi) {
+  std::vector<SoilRow> out;
+  for (const auto& s : soils())
+    if (s.n >= n_lo && s.n <= n_hi && s.kc >= 0 && s.kphi > 0) out.push_back(s);
+  return out;
+}
+
+double number_after(const std::string& text, const std::string& key) {
+  std::smatch m;
+  const std::regex re(key + "=(-?[0-9.]+)");
+  if (!std::regex_search(text, m, re)) throw std::runtime_error("soils.csv: no " + key + " in " + text);
+  return std::stod(m[1]);
+}
+
+}  // namespace
+
+const char* plant_name(Plant p) {
+  switch (p) {
+    case Plant::none: return "none";
+    case Plant::seating_offset: return "seating_offset";
+    case Plant::layered_bed: return "layered_bed";
+    case Plant::depth_gradient: return "depth_gradient";
+    case Plant::plate_size_effect: return "plate_size_effect";
+    case Plant::unload_reload: return "unload_reload";
+    case Plant::outliers: return "outliers";
+  }
+  return "?";
+}
+
+Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed) {
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(opt.plant));
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  Synth s;
+  s.plant = opt.plant;
+
+  // The soil: unload cycles use the KRC coarse pit, whose k0/Au were fitted with it; the
+  // Reece size effect needs n < 1 to show (k ~ b^(1-n)); otherwise 0.5 <= n <= 1.2.
+  SoilRow soil;
+  if (opt.plant == Plant::unload_reload) {
+    for (const auto& r : soils())
+      if (r.name.rfind("KRC coarse", 0) == 0) soil = r;
+    if (soil.name.empty()) throw std::runtime_error("soils.csv: no KRC coarse pit row");
+    s.k0 = number_after(soil.source, "k0") * 1e3 * uni(0.8, 1.2);
+    s.au = number_after(soil.source, "Au") * 1e3 * uni(0.8, 1.2);
+  } else {
+    const auto pool = opt.plant == Plant::plate_size_effect ? eligible(0.5, 0.8) : eligible(0.5, 1.2);
+    soil = pool[static_cast<size_t>(rng() % pool.size())];
+  }
+  s.soil = soil.name;
+  s.n = soil.n;
+  const double n = soil.n;
+  const double b_ref = 0.03;  // m, radius at which the Bekker k is evaluated (no size effect)
+  const double k_ref = soil.kc / b_ref + soil.kphi;
+  const double r_min = 0.5 * *std::min_element(opt.diameters_m.begin(), opt.diameters_m.end());
+
+  // Planted magnitudes, drawn from the ranges of the real data (docs/diagnosis.md).
+  double z0 = 0, H = 0, dn = 0, g = 0, beta = 0;
+  const double z_c = std::sqrt(0.002 * opt.z_max_m);  // centre (log) of the loaded range
+  switch (opt.plant) {
+    case Plant::seating_offset: z0 = uni(1.5e-3, 4e-3); break;
+    case Plant::layered_bed:
+      H = uni(1.0, 1.5) * r_min;
+      dn = uni(1.0, 2.0);
+      break;
+    case Plant::depth_gradient:
+      s.exponent_change = uni(0.6, 1.0);
+      g = s.exponent_change / std::log(opt.z_max_m / 0.002);
+      break;
+    case Plant::plate_size_effect: beta = 1.0 - n; break;
+    case Plant::outliers: s.spike_fraction = uni(0.01, 0.03); break;
+    default: break;
+  }
+  s.offset_m = z0;
+  s.interface_m = H;
+  s.size_exponent = beta;
+  const double m_sharp = 8.0;  // sharpness of the layer's knee
+
+  auto curve = [=](double z, double diameter, double scale, double off) {
+    const double t = z - off;
+    if (!(t > 0)) return 0.0;
+    const double kb = k_ref * std::pow(0.5 * diameter / b_ref, beta);
+    double lp = std::log(kb) + n * std::log(t / scale);
+    if (H > 0) lp += dn / m_sharp * std::log1p(std::pow(t / H, m_sharp));
+    if (g != 0) lp += 0.5 * g * std::pow(std::log(t / z_c), 2);
+    return std::exp(lp);
+  };
+  s.population = [=](double z, double diameter) { return curve(z, diameter, 1.0, z0); };
+
+  int trial_no = 0;
+  for (double D : opt.diameters_m) {
+    for (int j = 0; j < opt.trials_per_plate; ++j, ++trial_no) {
+      fitting::diagnose::Trial tr;
+      TrialTruth tt;
+      tr.id = std::string("synthetic-") + plant_name(opt.plant) + "-" + std::to_string(trial_no);
+      tr.plate_diameter_m = D;
+      const double scale = std::exp(opt.scatter_ln_z * gauss(rng));
+      const double off = z0 > 0 ? std::max(0.0, z0 + 1.5e-4 * gauss(rng)) : 0.0;
+      tt.p_virgin = [=](double z) { return curve(z, D, scale, off); };
+      const double p_peak = curve(opt.z_max_m, D, scale, off);
+      auto push = [&](double z, double p, bool unload) {
+        tr.z_m.push_back(z + opt.noise_z_m * gauss(rng));
+        tr.p_pa.push_back(p * (1 + opt.noise_p_rel * gauss(rng)) + opt.noise_p_abs_pa * gauss(rng));
+        tt.p_true.push_back(p);
+        tt.on_unload.push_back(unload);
+        tt.spike.push_back(false);
+      };
+      for (int i = 0; i < 3; ++i) push(0.0, 0.0, false);  // before contact
+      std::vector<double> z_unload;
+      if (opt.plant == Plant::unload_reload)
+        z_unload = {0.3 * opt.z_max_m, 0.55 * opt.z_max_m, 0.8 * opt.z_max_m};
+      size_t next_unload = 0;
+      for (int i = 1; i <= opt.points; ++i) {
+        const double z = opt.z_max_m * i / opt.points;
+        // Seating: the plate sinks to the offset under near-zero load.
+        const double p = z <= off ? uni(0.0, 0.005) * p_peak : curve(z, D, scale, off);
+        push(z, p, false);
+        if (next_unload < z_unload.size() && z >= z_unload[next_unload]) {
+          const double ku = s.k0 + s.au * z;  // Wong: unload slope grows with unload sinkage
+          const double dz = 0.9 * p / ku;
+          for (int u = 1; u <= 8; ++u) push(z - dz * u / 8, p - ku * dz * u / 8, true);
+          for (int u = 7; u >= 1; --u) push(z - dz * u / 8, p - ku * dz * u / 8, true);
+          ++next_unload;
+        }
+      }
+      if (opt.plant == Plant::outliers) {
+        const size_t first = 3, count = tr.z_m.size() - first;
+        const auto spikes = static_cast<size_t>(std::llround(s.spike_fraction * static_cast<double>(count)));
+        for (size_t c = 0; c < std::max<size_t>(1, spikes); ++c) {
+          const size_t i = first + static_cast<size_t>(rng() % count);
+          if (tt.spike[i]) continue;
+          tt.spike[i] = true;
+          const bool down = tr.z_m[i] > 0.015 && uni(0, 1) < 0.2;
+          tr.z_m[i] = down ? tr.z_m[i] * uni(0.0, 0.3) : tr.z_m[i] + uni(0.01, 0.3);
+        }
+      }
+      s.trials.push_back(std::move(tr));
+      s.truth.push_back(std::move(tt));
+    }
+  }
+  return s;
+}
+
+void write_csv(const Synth& s, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << "# synthetic measured data (tests/diagnose/synth.cpp): soil '" << s.soil
+      << "', planted effect: hidden from the analysis\n";
+  out << "trial,plate_diameter_m,point,sinkage_mm,pressure_kPa\n";
+  out.precision(10);
+  for (const auto& t : s.trials)
+    for (size_t i = 0; i < t.z_m.size(); ++i)
+      out << t.id << ',' << t.plate_diameter_m << ',' << i << ',' << t.z_m[i] * 1e3 << ','
+          << t.p_pa[i] * 1e-3 << '\n';
+}
+
+}  // namespace soilsweep::diagnose_test

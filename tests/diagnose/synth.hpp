@@ -1,0 +1,58 @@
+#pragma once
+// Seeded generator of synthetic measured bevameter data for the diagnosis tests: a known soil
+// of shared/data/soils.csv on several plate sizes, several noisy trials per plate with trial
+// scatter, and at most ONE planted effect with a magnitude drawn from the range seen in real
+// data (docs/diagnosis.md, "Tests"). The truth is returned next to the data; the tests use it
+// only to score the diagnosis, never to steer it.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "soilsweep/fitting/diagnose.hpp"
+
+namespace soilsweep::diagnose_test {
+
+enum class Plant { none, seating_offset, layered_bed, depth_gradient, plate_size_effect, unload_reload, outliers };
+const char* plant_name(Plant p);
+
+struct SynthOptions {
+  Plant plant = Plant::none;
+  std::vector<double> diameters_m = {0.04, 0.08, 0.16};  // three sizes, ratio 4
+  int trials_per_plate = 6;
+  double z_max_m = 0.04;       // loading to this recorded sinkage
+  int points = 120;            // loading points per trial (uniform in sinkage)
+  double noise_p_rel = 0.02;   // multiplicative pressure noise (sd)
+  double noise_p_abs_pa = 10;  // load-cell noise (sd), Pa
+  double noise_z_m = 3e-5;     // displacement-sensor noise (sd), m
+  double scatter_ln_z = 0.1;   // trial-to-trial scatter of the sinkage scale (sd of ln):
+                               // +-20% in sinkage at a given pressure (2 sd), as in the real data
+};
+
+struct TrialTruth {
+  std::function<double(double)> p_virgin;  // noise-free virgin loading curve p(z) of this trial, Pa
+  std::vector<double> p_true;               // noise-free pressure at every recorded point
+  std::vector<bool> on_unload;              // point lies on an unload-reload excursion
+  std::vector<bool> spike;                  // planted sinkage spike
+};
+
+struct Synth {
+  std::string soil;
+  double n = 0;
+  Plant plant = Plant::none;
+  // The planted magnitude (SI): offset z0 (m), interface depth (m), exponent change over the
+  // range, Reece size exponent, k0 (N/m^3) and Au (N/m^4), spike fraction.
+  double offset_m = 0, interface_m = 0, exponent_change = 0, size_exponent = 0, k0 = 0, au = 0,
+         spike_fraction = 0;
+  std::vector<fitting::diagnose::Trial> trials;
+  std::vector<TrialTruth> truth;
+  // Population (no trial scatter) virgin curve of a plate: p(z, diameter).
+  std::function<double(double, double)> population;
+};
+
+Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed);
+
+// Writes the data in the measured-CSV format of shared/data/README.md (sinkage_mm, pressure_kPa).
+void write_csv(const Synth& s, const std::string& path);
+
+}  // namespace soilsweep::diagnose_test
