@@ -55,6 +55,13 @@ Broker::Broker(Config cfg, const Clock& clock)
     s->set(zmq::sockopt::rcvhwm, 10000);
     s->set(zmq::sockopt::sndhwm, 10000);
   }
+  // Transport security (deploy issue): CURVE + ZAP allow-list, or loopback only without keys.
+  try {
+    auth_ = secure_server_sockets(ctx_, cfg_.curve_secret_file, cfg_.curve_allow_dir, {workers_sock_, clients_sock_},
+                                  {&cfg_.worker_endpoint, &cfg_.client_endpoint});
+  } catch (const curve::KeyError& e) {
+    throw std::runtime_error(e.what());
+  }
   try {
     workers_sock_.bind(cfg_.worker_endpoint);
   } catch (const zmq::error_t& e) {

@@ -8,11 +8,13 @@
 
 namespace soilsweep::scheduler {
 
-v1::ClientReply call_scheduler(const std::string& endpoint, const v1::ClientRequest& req, double timeout_s) {
+v1::ClientReply call_scheduler(const std::string& endpoint, const v1::ClientRequest& req, double timeout_s,
+                               const curve::ClientKeys& keys) {
   zmq::context_t ctx(1);
   zmq::socket_t s(ctx, zmq::socket_type::dealer);
   s.set(zmq::sockopt::linger, 0);
   s.set(zmq::sockopt::maxmsgsize, protocol::kDefaultMaxMessageBytes);
+  curve::apply_client(s, keys);  // CURVE (deploy issue)
   try {
     s.connect(endpoint);
   } catch (const zmq::error_t& e) {

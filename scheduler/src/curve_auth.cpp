@@ -137,6 +137,23 @@ void CurveAuthenticator::answer(zmq::socket_t& zap) {
   reply("400", reason, "");
 }
 
+std::unique_ptr<CurveAuthenticator> secure_server_sockets(zmq::context_t& ctx, const std::string& secret_file,
+                                                          const std::string& allow_dir,
+                                                          std::initializer_list<zmq::socket_ref> sockets,
+                                                          std::initializer_list<std::string*> endpoints) {
+  if (secret_file.empty() && allow_dir.empty()) {
+    for (std::string* ep : endpoints) *ep = loopback_only(*ep);
+    return nullptr;
+  }
+  if (secret_file.empty()) throw curve::KeyError("--curve-allow needs --curve-secret FILE too");
+  if (allow_dir.empty()) throw curve::KeyError("--curve-secret needs --curve-allow DIR too");
+  const auto own = curve::load_secret_key(secret_file);
+  auto auth = std::make_unique<CurveAuthenticator>(ctx, allow_dir);  // before any socket binds
+  for (auto s : sockets) curve::apply_server(s, own);
+  spdlog::info("curve: CURVE on; server public key {} (from {})", own.public_z85, secret_file);
+  return auth;
+}
+
 bool is_loopback_endpoint(const std::string& endpoint) {
   if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
   if (endpoint.rfind("tcp://", 0) != 0) return false;

@@ -17,6 +17,7 @@
 #include "soilsweep/proto/protocol.pb.h"
 #include "soilsweep/scheduler/clock.hpp"
 #include "soilsweep/scheduler/config.hpp"
+#include "soilsweep/scheduler/curve_auth.hpp"
 #include "soilsweep/scheduler/job_book.hpp"
 
 namespace soilsweep::scheduler {
@@ -70,6 +71,7 @@ class Broker {
   db::Database db_;
   JobBook book_;
   zmq::context_t ctx_;
+  std::unique_ptr<CurveAuthenticator> auth_;  // ZAP handler when CURVE is on (lives as long as the sockets)
   zmq::socket_t workers_sock_;
   zmq::socket_t clients_sock_;
   std::string worker_ep_, client_ep_;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "soilsweep/proto/protocol.pb.h"
+#include "soilsweep/scheduler/curve_keys.hpp"
 
 namespace soilsweep::scheduler {
 
@@ -17,7 +18,8 @@ inline constexpr double kDefaultClientTimeoutS = 10.0;
 
 // Sends `req` to the scheduler's client endpoint and waits up to `timeout_s` for the reply.
 // Throws ClientError naming the endpoint when there is no usable reply or reply.error() is set.
+// `keys`: CURVE keys of this client (deploy issue); default = plain socket.
 v1::ClientReply call_scheduler(const std::string& endpoint, const v1::ClientRequest& req,
-                               double timeout_s = kDefaultClientTimeoutS);
+                               double timeout_s = kDefaultClientTimeoutS, const curve::ClientKeys& keys = {});
 
 }  // namespace soilsweep::scheduler

@@ -30,6 +30,10 @@ struct Config {
   int linger_ms = kDefaultLingerMs;
   std::int64_t max_message_bytes = protocol::kDefaultMaxMessageBytes;
   int db_busy_timeout_ms = 10000;
+  // Transport security (deploy issue, curve_auth.hpp): both set = CURVE with a ZAP allow-list;
+  // neither = the sockets bind to loopback only.
+  std::string curve_secret_file;  // the scheduler's .key_secret
+  std::string curve_allow_dir;    // directory of the *.key files of admitted workers and clients
 };
 
 }  // namespace soilsweep::scheduler

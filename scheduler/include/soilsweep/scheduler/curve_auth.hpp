@@ -11,7 +11,9 @@
 #include <atomic>
 #include <cstdint>
 #include <chrono>
+#include <initializer_list>
 #include <map>
+#include <memory>
 #include <string>
 #include <thread>
 #include <zmq.hpp>
@@ -58,6 +60,16 @@ class CurveAuthenticator {
   std::atomic<std::uint64_t> refused_{0};
   std::thread thread_;
 };
+
+// Transport security of a server's bound sockets, called after they are created and before they bind.
+// With both files: CURVE on every socket (the secret key from `secret_file`) and a running ZAP handler
+// for `allow_dir`, returned (keep it alive as long as the sockets). With neither: rewrites every
+// endpoint to loopback (loopback_only, logged) and returns null. One without the other, or a bad file:
+// throws curve::KeyError naming the option or file.
+std::unique_ptr<CurveAuthenticator> secure_server_sockets(zmq::context_t& ctx, const std::string& secret_file,
+                                                          const std::string& allow_dir,
+                                                          std::initializer_list<zmq::socket_ref> sockets,
+                                                          std::initializer_list<std::string*> endpoints);
 
 // True for endpoints that only the local host can reach: ipc://, inproc://, and tcp:// on 127.0.0.0/8,
 // ::1 or "localhost".

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "soilsweep/proto/protocol.hpp"
+#include "soilsweep/scheduler/curve_keys.hpp"  // header-only (soilsweep_curve_keys), no scheduler link
 #include "soilsweep/worker/job_runner.hpp"
 
 namespace soilsweep::worker {
@@ -35,6 +36,7 @@ struct Options {
   double result_resend_s = kDefaultResultResendS;
   int linger_ms = kDefaultLingerMs;
   std::int64_t max_message_bytes = protocol::kDefaultMaxMessageBytes;
+  scheduler::curve::ClientKeys curve;  // CURVE keys (deploy issue); default = plain socket
 };
 
 std::string default_worker_id();
