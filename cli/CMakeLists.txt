@@ -3,12 +3,17 @@ add_executable(soilsweep
   main.cpp
   cmd_spec.cpp
   cmd_sweep_expand.cpp
+  cmd_keygen.cpp
+  cmd_health.cpp
+  cmd_backup.cpp
   cmd_run.cpp
 )
 target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep_scheduler
                       CLI11::CLI11 spdlog::spdlog)
 # run/verify (DEM engine): the engine and the SimSpec -> Config mapping.
 target_link_libraries(soilsweep PRIVATE soilsweep_simconfig soilsweep_dem)
+# keygen/health/backup (deploy): CURVE key helpers and the SQLite online backup API.
+target_link_libraries(soilsweep PRIVATE soilsweep_curve_keys SQLite::SQLite3)
 install(TARGETS soilsweep RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION share/soilsweep/presets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sweeps/ DESTINATION share/soilsweep/sweeps)

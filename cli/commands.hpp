@@ -4,6 +4,9 @@
 
 namespace soilsweep::cli {
 // Registration functions; add one line per command (keep alphabetical).
+void register_backup(CLI::App& app);
+void register_health(CLI::App& app);
+void register_keygen(CLI::App& app);
 void register_run(CLI::App& app);
 void register_spec(CLI::App& app);
 void register_sweep_expand(CLI::App& app);

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   soilsweep::cli::register_run(app);
   soilsweep::cli::register_spec(app);
   soilsweep::cli::register_sweep_expand(app);
+  soilsweep::cli::register_keygen(app);
+  soilsweep::cli::register_health(app);
+  soilsweep::cli::register_backup(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
