@@ -1,1 +1,2 @@
 # soilsweep bench module (see docs/DESIGN.md)
+include(${CMAKE_CURRENT_SOURCE_DIR}/peers.cmake)

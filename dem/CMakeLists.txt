@@ -6,6 +6,7 @@ add_library(soilsweep_dem STATIC
   src/config.cpp
   src/contact_law.cpp
   src/forces.cpp
+  src/lammps_data.cpp
   src/neighbor.cpp
   src/world.cpp
 )

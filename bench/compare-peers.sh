@@ -1,0 +1,210 @@
+#!/usr/bin/env bash
+# soilsweep against LAMMPS and LIGGGHTS on the same settled bed (issue 8, bench/README.md "Peers").
+#
+# Case (a): monodisperse spheres d = 0.02 m, 2500 kg/m3, Hertz-Mindlin G = 5e6 Pa (E = 1.25e7), nu = 0.25,
+# e = 0.5, mu = 0.5, no rolling resistance, gravity -z, box 0.6 m periodic in y and 0.6 m per tile
+# periodic in x, frictional floor at z = 0, dt = 3.5e-5 s, skin 0.002 m, neighbour check every step.
+# 20,000 spheres (the settled tile) and 100,000 (the tile repeated 5x along x); 1 and 2
+# threads (soilsweep, OpenMP) or processes (peers, MPI). Every run: WARM steps, then STEPS timed steps
+# ("Loop time"); the codes are run one after another inside each repetition, and the best of REPS
+# counts, so all see the same machine load. The decks are written to bench/peers/ by this script.
+#
+# Prints a table of sphere-steps/s and sphere-steps/s per core (wall clock and, where the run
+# reports it, per CPU-second), the ratios, the core count and the load; last line:
+#   soilsweep/LAMMPS ratio: X      (case (a), 100,000 spheres, 2 threads, per core, wall clock)
+#
+# Environment: BUILD (soilsweep build dir, default build-peers), WORK (scratch, default BUILD/peers-work),
+# REPS (3), STEPS (2000; 100k runs use STEPS/2), WARM (200), SIZES ("20000 100000"), THREADS ("1 2"),
+# BED=shared|make (make: soilsweep fills and settles its own 20k bed; default shared when
+# ../shared/bench-peers/bed_20k.bench.data.gz exists), LAMMPS_MODELS ("hertz hm": gran/hertz/history and
+# granular hertz/material+mindlin+tsuji), NO_INSTALL=1 (do not apt-get).
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD=${BUILD:-$ROOT/build-peers}
+WORK=${WORK:-$BUILD/peers-work}
+REPS=${REPS:-3}
+STEPS=${STEPS:-2000}
+WARM=${WARM:-200}
+SIZES=${SIZES:-"20000 100000"}
+THREADS=${THREADS:-"1 2"}
+LAMMPS_MODELS=${LAMMPS_MODELS:-"hertz hm"}
+SHARED_BED=$ROOT/../shared/bench-peers/bed_20k.bench.data.gz
+BED=${BED:-$([ -f "$SHARED_BED" ] && echo shared || echo make)}
+DECKS=$ROOT/bench/peers
+mkdir -p "$WORK" "$DECKS"
+
+# --- 1. the peers ----------------------------------------------------------------------------------
+if ! command -v lmp >/dev/null || ! command -v liggghts >/dev/null || ! command -v mpirun >/dev/null; then
+  if [ "${NO_INSTALL:-0}" = 1 ]; then echo "compare-peers: lmp/liggghts/mpirun missing and NO_INSTALL=1" >&2; exit 1; fi
+  SUDO=$([ "$(id -u)" = 0 ] && echo "" || echo sudo)
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq lammps liggghts openmpi-bin >/dev/null
+fi
+MPIRUN=(mpirun --bind-to none -np)
+[ "$(id -u)" = 0 ] && MPIRUN=(mpirun --allow-run-as-root --bind-to none -np)
+export OMPI_MCA_btl_vader_single_copy_mechanism=none  # containers without CMA
+
+# --- 2. soilsweep ----------------------------------------------------------------------------------
+if [ ! -f "$BUILD/CMakeCache.txt" ]; then cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null; fi
+cmake --build "$BUILD" -j2 --target peer_bench >/dev/null
+PB=$BUILD/bench/peer_bench
+
+# --- 3. the bed --------------------------------------------------------------------------------------
+if [ "$BED" = make ]; then
+  [ -f "$WORK/bed_20k.data" ] || "$PB" make --out "$WORK/bed_20k.data" --spheres 20000 --threads 2
+else
+  gzip -dc "$SHARED_BED" >"$WORK/bed_20k.data"
+fi
+declare -A DATA
+for n in $SIZES; do
+  tiles=$((n / 20000))
+  [ $((tiles * 20000)) = "$n" ] || { echo "compare-peers: sizes must be multiples of 20000 (got $n)" >&2; exit 2; }
+  f=$WORK/bed_${n}.data
+  [ "$tiles" = 1 ] && f=$WORK/bed_20k.data
+  [ -f "$f" ] || "$PB" tile --data "$WORK/bed_20k.data" --tiles "$tiles" --out "$f"
+  DATA[$n]=$f
+done
+
+# --- 4. the decks (same problem as shared/bench-peers/in.bench.*) -----------------------------------------
+cat >"$DECKS/in.peer.lmp" <<'EOF'
+# Written by bench/compare-peers.sh. Dense-bed throughput, LAMMPS (Debian 20220106), SI units.
+# lmp -in in.peer.lmp -var data FILE -var model hertz|hm -var nsteps N -var nwarm W
+# hertz: pair gran/hertz/history, kn = 4/3 E* (E* = 6.667e6 Pa), kt Mindlin ratio, gamma_n for e ~ 0.5
+# hm   : pair granular hertz/material E = 1.25e7, e = 0.5, nu = 0.25, tangential mindlin, mu = 0.5, tsuji damping
+variable data   index bed_20k.data
+variable model  index hertz
+variable nsteps index 2000
+variable nwarm  index 200
+units           si
+atom_style      sphere
+atom_modify     map array
+boundary        p p fm
+newton          off
+comm_modify     vel yes
+read_data       ${data}
+neighbor        0.002 bin
+neigh_modify    delay 0 every 1 check yes
+if "${model} == hertz" then &
+  "pair_style gran/hertz/history 8.889e6 7.619e6 6.7e5 3.35e5 0.5 1" &
+  "pair_coeff * *" &
+  "fix wall all wall/gran hertz/history 8.889e6 7.619e6 6.7e5 3.35e5 0.5 1 zplane 0.0 NULL" &
+else &
+  "pair_style granular" &
+  "pair_coeff * * hertz/material 1.25e7 0.5 0.25 tangential mindlin NULL 1.0 0.5 damping tsuji" &
+  "fix wall all wall/gran granular hertz/material 1.25e7 0.5 0.25 tangential mindlin NULL 1.0 0.5 damping tsuji zplane 0.0 NULL"
+timestep        3.5e-5
+fix             grav all gravity 9.81 vector 0 0 -1
+fix             integ all nve/sphere
+compute         cn all contact/atom
+compute         zavg all reduce ave c_cn
+thermo_style    custom step atoms ke c_zavg cpu
+thermo_modify   norm no lost error
+thermo          ${nwarm}
+run             ${nwarm}
+thermo          ${nsteps}
+run             ${nsteps}
+EOF
+cat >"$DECKS/in.peer.liggghts" <<'EOF'
+# Written by bench/compare-peers.sh. Dense-bed throughput, LIGGGHTS-PUBLIC 3.8.0 (Debian), SI units.
+# liggghts -in in.peer.liggghts -var data FILE -var nsteps N -var nwarm W
+# model hertz tangential history: Hertz-Mindlin, E = 1.25e7, nu = 0.25, e = 0.5, mu = 0.5
+variable data   index bed_20k.data
+variable nsteps index 2000
+variable nwarm  index 200
+atom_style      granular
+atom_modify     map array
+boundary        p p fm
+newton          off
+communicate     single vel yes
+units           si
+read_data       ${data}
+neighbor        0.002 bin
+neigh_modify    delay 0
+fix             m1 all property/global youngsModulus peratomtype 1.25e7
+fix             m2 all property/global poissonsRatio peratomtype 0.25
+fix             m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix             m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style      gran model hertz tangential history
+pair_coeff      * *
+timestep        3.5e-5
+fix             zwall all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+fix             grav all gravity 9.81 vector 0.0 0.0 -1.0
+fix             integr all nve/sphere
+compute         cn all contact/atom
+compute         zavg all reduce ave c_cn
+thermo_style    custom step atoms ke c_zavg cpu
+thermo_modify   norm no lost error
+thermo          ${nwarm}
+run             ${nwarm}
+thermo          ${nsteps}
+run             ${nsteps}
+EOF
+
+# --- 5. the runs ---------------------------------------------------------------------------------------
+RES=$WORK/results.tsv
+: >"$RES"
+load() { cut -d' ' -f1 /proc/loadavg; }
+# peer run: prints "loop_s cpu_pct" of the timed (second) run from the log
+peer_times() {
+  awk '/^Loop time of/ {t = $4} /% CPU use with/ {c = $1; sub("%", "", c)} END {if (t == "") exit 1; print t, (c == "" ? "nan" : c)}' "$1"
+}
+echo "compare-peers: $(date -u +%FT%TZ), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')), load $(load)"
+for rep in $(seq 1 "$REPS"); do
+  for n in $SIZES; do
+    steps=$STEPS
+    [ "$n" -gt 20000 ] && steps=$((STEPS / 2))
+    for t in $THREADS; do
+      out=$("$PB" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps")
+      read -r s cpu <<<"$(awk '{for (i = 1; i < NF; ++i) {if ($i == "time_s") s = $(i+1); if ($i == "cpu_s") c = $(i+1)} print s, c}' <<<"$out")"
+      printf 'soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
+      for m in $LAMMPS_MODELS; do
+        [ "$m" = hm ] && [ "$n" -gt 20000 ] && continue  # the slower LAMMPS style only on the 20k bed
+        log=$WORK/lmp_${m}_${n}_${t}.log
+        (cd "$WORK" && OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$t" lmp -in "$DECKS/in.peer.lmp" -log "$log" -screen none \
+          -var data "${DATA[$n]}" -var model "$m" -var nsteps "$steps" -var nwarm "$WARM")
+        read -r s pct <<<"$(peer_times "$log")"
+        printf 'LAMMPS-%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$m" "$n" "$t" "$steps" "$s" \
+          "$(awk -v s="$s" -v p="$pct" -v t="$t" 'BEGIN {print (p == "nan" ? "nan" : s * p / 100 * t)}')" "$(load)" >>"$RES"
+      done
+      log=$WORK/liggghts_${n}_${t}.log
+      (cd "$WORK" && OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$t" liggghts -in "$DECKS/in.peer.liggghts" -log "$log" -screen none \
+        -var data "${DATA[$n]}" -var nsteps "$steps" -var nwarm "$WARM")
+      read -r s pct <<<"$(peer_times "$log")"
+      printf 'LIGGGHTS\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" \
+        "$(awk -v s="$s" -v p="$pct" -v t="$t" 'BEGIN {print (p == "nan" ? "nan" : s * p / 100 * t)}')" "$(load)" >>"$RES"
+    done
+  done
+  echo "  repetition $rep of $REPS done (load $(load))"
+done
+# contacts per sphere as each code counts them (timed run, last thermo line: c_zavg)
+for f in "$WORK"/lmp_hertz_20000_1.log "$WORK"/liggghts_20000_1.log; do
+  [ -f "$f" ] && awk -v f="$(basename "$f")" '/^ *Step/ {h = 1; next} h && NF >= 5 && $1 ~ /^[0-9]+$/ {z = $4} END {printf "  %s: contacts/sphere %s\n", f, z}' "$f"
+done
+echo "  soilsweep: $("$PB" run --data "$WORK/bed_20k.data" --threads 1 --warm 0 --steps 1 | grep -o 'contacts_per_sphere [0-9.]*\|bytes_per_sphere [0-9]*\|bytes_per_pair [0-9]*' | tr '\n' ' ')(bytes: 1 thread)"
+
+# --- 6. the table --------------------------------------------------------------------------------------
+LIGGGHTS_STYLES=$(liggghts -h 2>/dev/null || true)
+if grep -qw edinburgh <<<"$LIGGGHTS_STYLES" && grep -qw multisphere <<<"$LIGGGHTS_STYLES"; then
+  CASEB="the Debian LIGGGHTS 3.8.0 build has model edinburgh and fix multisphere; see bench/README.md (Peers) for the case (b) status"
+else
+  CASEB="the Debian LIGGGHTS build lacks model edinburgh and/or fix multisphere: not run"
+fi
+awk -F'\t' -v cores="$(nproc)" -v sizes="$SIZES" -v thr="$THREADS" -v caseb="$CASEB" '
+  { key = $1 SUBSEP $2 SUBSEP $3; r = $2 * $4 / $5; if (!(key in best) || r > best[key]) {best[key] = r; cpu[key] = ($6 == "nan" || $6 == "" ? 0 : $2 * $4 / $6)}
+    lo = (lo == "" || $7 + 0 < lo + 0 ? $7 : lo); hi = ($7 + 0 > hi + 0 ? $7 : hi) }
+  END {
+    nc = split("soilsweep LAMMPS-hertz LAMMPS-hm LIGGGHTS", C, " "); nn = split(sizes, N, " "); nt = split(thr, T, " ")
+    printf "\nsphere-steps/s, best of the repetitions (machine: %d cores, load average %s..%s during the runs)\n", cores, lo, hi
+    printf "%-14s %8s %4s %12s %12s %16s\n", "code", "spheres", "thr", "wall", "wall/core", "per CPU-second"
+    for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 1; c <= nc; ++c) { k = C[c] SUBSEP N[a] SUBSEP T[b]; if (k in best)
+      printf "%-14s %8d %4d %12.4g %12.4g %16s\n", C[c], N[a], T[b], best[k], best[k] / T[b], (cpu[k] > 0 ? sprintf("%.4g", cpu[k]) : "-") }
+    printf "\nratios soilsweep/peer per core (wall clock; in brackets: per CPU-second of the timed loop)\n"
+    for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 2; c <= nc; ++c) {
+      k = C[c] SUBSEP N[a] SUBSEP T[b]; s = "soilsweep" SUBSEP N[a] SUBSEP T[b]
+      if ((k in best) && (s in best)) printf "  soilsweep/%-13s %7d spheres, %d thr: %5.2f  [%s]\n", C[c], N[a], T[b], best[s] / best[k],
+        (cpu[k] > 0 && cpu[s] > 0 ? sprintf("%.2f", cpu[s] / cpu[k]) : "-") }
+    k = "LAMMPS-hertz" SUBSEP 100000 SUBSEP 2; s = "soilsweep" SUBSEP 100000 SUBSEP 2
+    last = ((k in best) && (s in best)) ? sprintf("%.2f", best[s] / best[k]) : "n/a (run SIZES with 100000 and THREADS with 2)"
+    printf "\ncase (b): %s\n", caseb
+    printf "soilsweep/LAMMPS ratio: %s\n", last
+  }' "$RES"

@@ -1,0 +1,171 @@
+// soilsweep's side of bench/compare-peers.sh: runs a LAMMPS-format sphere bed for the same steps,
+// law and parameters as the peer decks in bench/peers/ (see bench/README.md, "Peers").
+//   peer_bench run  --data FILE [--tiles K] [--threads T] [--warm W] [--steps N]
+//   peer_bench make --out FILE [--spheres N] [--seed S] [--threads T]   (fill + settle a bed)
+//   peer_bench tile --data FILE --tiles K --out FILE                    (the 100k bed for the peers)
+// Problem (shared/bench-peers/README.md): spheres d = 0.02 m, 2500 kg/m3, Hertz-Mindlin G = 5e6 Pa,
+// nu = 0.25, e = 0.5, mu = 0.5, dt = 3.5e-5 s, skin 0.002 m, box periodic in x (0.6 m per tile) and
+// y (0.6 m), frictional floor z = 0 with the particles' constants, gravity -z.
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <ctime>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "soilsweep/dem/bed.hpp"
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/dem/lammps_data.hpp"
+#include "soilsweep/dem/world.hpp"
+
+using namespace soilsweep::dem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+Material bench_material() {
+  Material m;
+  m.density_kg_m3 = 2500;
+  m.shear_modulus_pa = 5e6;
+  m.poisson_ratio = 0.25;
+  m.restitution = 0.5;
+  m.static_friction = 0.5;
+  m.contact_law = ContactLaw::HertzMindlin;
+  return m;
+}
+
+World make_world(double lx, double ly, int threads, double dt) {
+  WorldSettings ws;
+  ws.dt = dt;
+  ws.skin = 0.002;
+  ws.threads = threads;
+  ws.law = ContactLaw::HertzMindlin;
+  ws.periodic_x = ws.periodic_y = true;
+  ws.period_x = lx;
+  ws.period_y = ly;
+  ws.max_overlap_fraction = 0.9;
+  World w(ws);
+  WallMaterial wm;  // LAMMPS/LIGGGHTS wall/gran: the particles' elastic constants, restitution, friction
+  wm.shear_modulus_pa = 5e6;
+  wm.poisson_ratio = 0.25;
+  w.set_wall_material(wm);
+  Geometry floor;
+  floor.normal = {0, 0, 1};
+  w.add_geometry(floor);
+  return w;
+}
+
+World world_from_bed(const DataBed& bed, int threads) {
+  World w = make_world(bed.hi.x - bed.lo.x, bed.hi.y - bed.lo.y, threads, 3.5e-5);
+  Material m = bench_material();
+  m.density_kg_m3 = bed.spheres.front().density_kg_m3;
+  const int mat = w.add_material(m);
+  const double d0 = bed.spheres.front().diameter_m;
+  const int t = w.add_template(make_template(Shape::SingleSphere, d0 / 2, 0, m.density_kg_m3));
+  for (const DataSphere& s : bed.spheres) w.add_body(t, s.diameter_m / d0, mat, {s.x.x - bed.lo.x, s.x.y - bed.lo.y, s.x.z});
+  w.sort_spatially();
+  return w;
+}
+
+struct Args {
+  std::string cmd, data, out;
+  int tiles = 1, threads = 1, warm = 200, steps = 2000, spheres = 20000;
+  std::uint64_t seed = 1;
+};
+
+int run(const Args& a) {
+  const DataBed bed = tile_x(read_lammps_data(a.data), a.tiles);
+  World w = world_from_bed(bed, a.threads);
+  w.step(a.warm);
+  const std::int64_t rb0 = w.stats().rebuilds;
+  timespec c0{}, c1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+  const auto t0 = Clock::now();
+  w.step(a.steps);
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+  const double n = static_cast<double>(w.num_spheres());
+  std::printf("soilsweep spheres %zu threads %d steps %d time_s %.4f cpu_s %.4f rate %.6g per_core %.6g contacts_per_sphere %.3f "
+              "pairs_per_sphere %.3f rebuilds %lld bytes_per_sphere %zu bytes_per_pair %zu ke_per_sphere_j %.4g\n",
+              w.num_spheres(), a.threads, a.steps, s, cpu, n * a.steps / s, n * a.steps / s / a.threads,
+              static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
+              static_cast<long long>(w.stats().rebuilds - rb0), w.bytes_per_sphere(), w.bytes_per_pair(),
+              w.kinetic_energy() / n);
+  return 0;
+}
+
+// Random loose fill of the periodic 0.6 x 0.6 m box, settled under gravity (dt 1e-4 s, 13 % of
+// the Rayleigh step) until the mean kinetic energy per sphere is below 1e-9 J or 4 s have passed.
+int make(const Args& a) {
+  const double L = 0.6, r = 0.01, rho = 2500;
+  World w = make_world(L, L, a.threads, 1e-4);
+  const int mat = w.add_material(bench_material());
+  const int t = w.add_template(make_template(Shape::SingleSphere, r, 0, rho));
+  std::mt19937_64 rng(a.seed);
+  const double vol = a.spheres * 4.0 / 3.0 * 3.141592653589793 * r * r * r;
+  const double h = vol / (0.22 * L * L);
+  insert_random(w, t, mat, SizeDistribution{1.0, 0.0, 1.0, 1.0}, a.spheres, {0, 0, 0}, {L, L, h}, rng);
+  w.sort_spatially();
+  double ke = 0;
+  for (int k = 0; k < 400; ++k) {
+    w.step(100);
+    if (k % 20 == 19) w.sort_spatially();
+    ke = w.kinetic_energy() / static_cast<double>(w.num_bodies());
+    if (k > 20 && ke < 1e-9) break;
+  }
+  double zmax = 0;
+  for (std::size_t b = 0; b < w.num_bodies(); ++b) zmax = std::max(zmax, w.position(b).z + r);
+  DataBed bed = bed_from_world(w, {0, 0, 0}, {L, L, zmax * 1.02});
+  for (DataSphere& s : bed.spheres) {  // wrap into [0, L)
+    s.x.x -= L * std::floor(s.x.x / L);
+    s.x.y -= L * std::floor(s.x.y / L);
+  }
+  write_lammps_data(bed, a.out, "settled dense bed by soilsweep peer_bench make (seed " + std::to_string(a.seed) + ")");
+  std::printf("made %zu spheres, settled at t = %.3f s, ke/sphere %.3g J, top %.4f m -> %s\n", bed.spheres.size(), w.time(),
+              ke, zmax, a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_level(spdlog::level::warn);
+  Args a;
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: peer_bench run|make|tile [options] (see bench/peer_bench.cpp)\n");
+    return 2;
+  }
+  a.cmd = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (i + 1 >= argc) { std::fprintf(stderr, "peer_bench: option %s needs a value\n", k.c_str()); return 2; }
+    const char* v = argv[++i];
+    if (k == "--data") a.data = v;
+    else if (k == "--out") a.out = v;
+    else if (k == "--tiles") a.tiles = std::atoi(v);
+    else if (k == "--threads") a.threads = std::atoi(v);
+    else if (k == "--warm") a.warm = std::atoi(v);
+    else if (k == "--steps") a.steps = std::atoi(v);
+    else if (k == "--spheres") a.spheres = std::atoi(v);
+    else if (k == "--seed") a.seed = std::strtoull(v, nullptr, 10);
+    else { std::fprintf(stderr, "peer_bench: unknown option %s\n", k.c_str()); return 2; }
+  }
+  try {
+    if (a.cmd == "run") return run(a);
+    if (a.cmd == "make") return make(a);
+    if (a.cmd == "tile") {
+      write_lammps_data(tile_x(read_lammps_data(a.data), a.tiles), a.out,
+                        "bed " + a.data + " tiled " + std::to_string(a.tiles) + "x along x");
+      return 0;
+    }
+    std::fprintf(stderr, "peer_bench: unknown command %s (run|make|tile)\n", a.cmd.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "peer_bench: %s\n", e.what());
+  }
+  return 1;
+}
