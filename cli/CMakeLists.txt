@@ -7,6 +7,14 @@ add_executable(soilsweep
   cmd_health.cpp
   cmd_backup.cpp
   cmd_run.cpp
+  cmd_scheduler.cpp
+  cmd_worker.cpp
+  cmd_submit.cpp
+  cmd_status.cpp
+  cmd_cancel.cpp
+  cmd_sweep.cpp
+  cmd_query.cpp
+  cmd_export.cpp
 )
 target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep_scheduler
                       CLI11::CLI11 spdlog::spdlog)
@@ -14,6 +22,8 @@ target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep
 target_link_libraries(soilsweep PRIVATE soilsweep_simconfig soilsweep_dem)
 # keygen/health/backup (deploy): CURVE key helpers and the SQLite online backup API.
 target_link_libraries(soilsweep PRIVATE soilsweep_curve_keys SQLite::SQLite3)
+# scheduler/worker/submit/status/cancel/sweep/query/export (sweep service).
+target_link_libraries(soilsweep PRIVATE soilsweep_worker soilsweep_db)
 install(TARGETS soilsweep RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION share/soilsweep/presets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sweeps/ DESTINATION share/soilsweep/sweeps)

@@ -5,11 +5,19 @@
 namespace soilsweep::cli {
 // Registration functions; add one line per command (keep alphabetical).
 void register_backup(CLI::App& app);
+void register_cancel(CLI::App& app);
+void register_export(CLI::App& app);
 void register_health(CLI::App& app);
 void register_keygen(CLI::App& app);
+void register_query(CLI::App& app);
 void register_run(CLI::App& app);
+void register_scheduler(CLI::App& app);
 void register_spec(CLI::App& app);
+void register_status(CLI::App& app);
+void register_submit(CLI::App& app);
+void register_sweep(CLI::App& app);
 void register_sweep_expand(CLI::App& app);
+void register_worker(CLI::App& app);
 
 // The `sweep` command is shared: `sweep expand FILE` (cmd_sweep_expand.cpp) and
 // `sweep SWEEP --workers N --db FILE` (the embedded service). Both get the same CLI::App from here.

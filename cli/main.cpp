@@ -16,6 +16,14 @@ int main(int argc, char** argv) {
   soilsweep::cli::register_run(app);
   soilsweep::cli::register_spec(app);
   soilsweep::cli::register_sweep_expand(app);
+  soilsweep::cli::register_sweep(app);
+  soilsweep::cli::register_scheduler(app);
+  soilsweep::cli::register_worker(app);
+  soilsweep::cli::register_submit(app);
+  soilsweep::cli::register_status(app);
+  soilsweep::cli::register_cancel(app);
+  soilsweep::cli::register_query(app);
+  soilsweep::cli::register_export(app);
   soilsweep::cli::register_keygen(app);
   soilsweep::cli::register_health(app);
   soilsweep::cli::register_backup(app);

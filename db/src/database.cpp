@@ -57,8 +57,10 @@ Database Database::open(const std::string& path, const OpenOptions& opt) {
   } else {
     // WAL lets readers (query, match) run while the scheduler writes; FULL makes a commit durable
     // before the scheduler acknowledges anything.
-    Statement wal(db, "PRAGMA journal_mode = WAL");
-    if (!wal.step() || wal.text(0) != "wal") throw Error(path + ": cannot switch to WAL journal mode");
+    {
+      Statement wal(db, "PRAGMA journal_mode = WAL");
+      if (!wal.step() || wal.text(0) != "wal") throw Error(path + ": cannot switch to WAL journal mode");
+    }
     db.exec("PRAGMA synchronous = FULL");
     migrate(db);
   }

@@ -292,4 +292,16 @@ std::int64_t count_queued_runnable(Database& db) {
   return st.i64(0);
 }
 
+std::vector<JobRow> jobs_of_sweep(Database& db, std::string_view sweep_name) {
+  Statement q(db,
+              "SELECT j.id FROM jobs j JOIN sweep_jobs sj ON sj.job_id = j.id JOIN sweeps s ON s.id = sj.sweep_id "
+              "WHERE s.name = ? ORDER BY sj.ordinal");
+  q.bind(1, sweep_name);
+  std::vector<JobRow> out;
+  while (q.step()) {
+    if (auto j = find_job(db, q.i64(0))) out.push_back(std::move(*j));
+  }
+  return out;
+}
+
 }  // namespace soilsweep::db

@@ -117,4 +117,7 @@ std::vector<SweepCounts> sweep_counts(Database& db, std::string_view name = {});
 
 std::int64_t count_queued_runnable(Database& db);  // queued jobs of active sweeps
 
+// The jobs of one sweep, in expansion order.
+std::vector<JobRow> jobs_of_sweep(Database& db, std::string_view sweep_name);
+
 }  // namespace soilsweep::db

@@ -1,0 +1,244 @@
+// soilsweep sweep SWEEP --workers N --db FILE: the embedded service. An in-process scheduler on
+// loopback and N local `soilsweep worker` processes run the sweep to the end; a progress bar while
+// it runs, a summary table at the end; exit 0 when every job is done (3 when some failed).
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "result_format.hpp"
+#include "service_common.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/scheduler/broker.hpp"
+#include "soilsweep/scheduler/client.hpp"
+
+extern char** environ;
+
+namespace soilsweep::cli {
+namespace {
+
+struct SweepArgs {
+  std::string file, db;
+  int workers = 2;
+  int threads = 1;
+  int jobs = 1;
+  scheduler::Config cfg;
+  std::string log_level = "warn";
+  std::string spool;
+};
+
+double mono_s() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+std::string self_exe() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("soilsweep") : p.string();
+}
+
+pid_t spawn_worker(const SweepArgs& a, const std::string& endpoint, int index) {
+  std::vector<std::string> args = {"soilsweep", "worker", "--connect", endpoint,
+                                   "--threads", std::to_string(a.threads), "--jobs", std::to_string(a.jobs),
+                                   "--heartbeat", std::to_string(a.cfg.heartbeat_interval_s),
+                                   "--liveness", std::to_string(a.cfg.liveness),
+                                   "--id", "local-" + std::to_string(getpid()) + "-w" + std::to_string(index),
+                                   "--log-level", a.log_level};
+  if (!a.spool.empty()) {
+    args.push_back("--spool");
+    args.push_back(a.spool);
+  }
+  std::vector<char*> argv;
+  for (auto& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const std::string exe = self_exe();
+  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+    throw ExitCode{fail("sweep: cannot start a worker process (" + exe + ")")};
+  }
+  return pid;
+}
+
+void stop_workers(std::vector<pid_t>& pids, double wait_s) {
+  for (pid_t p : pids)
+    if (p > 0) kill(p, SIGTERM);
+  const double until = mono_s() + wait_s;
+  for (pid_t& p : pids) {
+    while (p > 0) {
+      int st = 0;
+      const pid_t r = waitpid(p, &st, WNOHANG);
+      if (r == p || r < 0) {
+        p = 0;
+        break;
+      }
+      if (mono_s() > until) {
+        kill(p, SIGKILL);
+        waitpid(p, &st, 0);
+        p = 0;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+}
+
+int summary(const SweepArgs& a, const std::string& name, double wall_s) {
+  auto d = db::Database::open(a.db, {db::OpenMode::ReadOnly});
+  db::ReadTransaction snapshot(d);
+  const auto counts = db::sweep_counts(d, name);
+  db::ResultFilter f;
+  f.sweep = name;
+  const auto rows = db::query_results(d, f);
+  std::printf("%s\n", service::result_table_header());
+  for (const auto& r : rows) std::printf("%s\n", service::result_table_row(r).c_str());
+  int bad = 0;
+  for (const auto& j : db::jobs_of_sweep(d, name)) {
+    if (j.state == db::JobState::Failed || j.state == db::JobState::Cancelled) {
+      std::printf("%-12s  %s after %d attempt(s): %s\n", j.job_key.substr(0, 12).c_str(), db::to_string(j.state),
+                  j.attempts, j.last_error.c_str());
+      ++bad;
+    }
+  }
+  if (!counts.empty()) {
+    const auto& c = counts.front();
+    std::printf("sweep '%s': %lld jobs: %lld done, %lld failed, %lld cancelled in %s (%d worker(s)); database %s\n",
+                name.c_str(), static_cast<long long>(c.total), static_cast<long long>(c.done),
+                static_cast<long long>(c.failed), static_cast<long long>(c.cancelled),
+                service::duration_text(wall_s).c_str(), a.workers, a.db.c_str());
+  }
+  return bad == 0 ? 0 : 3;
+}
+
+void run_sweep(SweepArgs& a) {
+  if (a.file.empty() || a.db.empty())
+    throw ExitCode{fail("sweep: give a sweep file and --db FILE (or use 'sweep expand FILE')", 2)};
+  service::setup_logging(a.log_level);
+  service::install_signal_handlers();
+  const double t0 = mono_s();
+  v1::ClientRequest req;
+  *req.mutable_submit() = service::load_submission(a.file, dem::engine_version());
+  const std::string name = req.submit().sweep().name();
+
+  a.cfg.db_path = a.db;
+  a.cfg.worker_endpoint = "tcp://127.0.0.1:*";
+  a.cfg.client_endpoint = "tcp://127.0.0.1:*";
+  a.cfg.engine_version = dem::engine_version();
+  std::unique_ptr<scheduler::Broker> broker;
+  try {
+    broker = std::make_unique<scheduler::Broker>(a.cfg);
+  } catch (const std::exception& e) {
+    throw ExitCode{fail("--db " + a.db + ": " + e.what())};
+  }
+  std::atomic<bool> broker_stop{false};
+  std::thread broker_thread([&] { broker->run(broker_stop); });
+  auto shutdown_broker = [&] {
+    broker_stop = true;
+    broker_thread.join();
+  };
+
+  v1::SubmitReply sub;
+  try {
+    sub = scheduler::call_scheduler(broker->client_endpoint(), req).submit();
+  } catch (const scheduler::ClientError& e) {
+    shutdown_broker();
+    throw ExitCode{fail(e.what())};
+  }
+  std::fprintf(stderr, "sweep '%s': %lld jobs: %lld to run, %lld reused from %s, %lld failed before; %d worker(s)\n",
+               name.c_str(), static_cast<long long>(sub.jobs_total()),
+               static_cast<long long>(sub.jobs_new() + sub.jobs_pending()), static_cast<long long>(sub.jobs_reused()),
+               a.db.c_str(), static_cast<long long>(sub.jobs_failed_before()), a.workers);
+
+  std::vector<pid_t> pids;
+  for (int i = 0; i < a.workers; ++i) pids.push_back(spawn_worker(a, broker->worker_endpoint(), i));
+  int respawns = 0;
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  long long last_done = -1;
+  v1::ClientRequest sreq;
+  sreq.mutable_status()->set_sweep_name(name);
+  int rc = 0;
+  for (;;) {
+    if (service::stop_requested()) {
+      std::fprintf(stderr, "\nsweep: interrupted; workers hand their jobs back (the sweep resumes when run again)\n");
+      rc = 130;
+      break;
+    }
+    v1::StatusReply s;
+    try {
+      s = scheduler::call_scheduler(broker->client_endpoint(), sreq).status();
+    } catch (const scheduler::ClientError& e) {
+      spdlog::warn("sweep: {}", e.what());
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      continue;
+    }
+    const auto& c = s.sweeps(0);
+    const long long finished = c.done() + c.failed() + c.cancelled();
+    if (tty) {
+      std::fprintf(stderr, "\r%s %lld/%lld done, %lld running, %lld failed, ETA %s   ",
+                   service::progress_bar(c.total() ? static_cast<double>(finished) / static_cast<double>(c.total()) : 1).c_str(),
+                   static_cast<long long>(c.done()), static_cast<long long>(c.total()),
+                   static_cast<long long>(c.leased()), static_cast<long long>(c.failed()),
+                   service::duration_text(s.eta_s()).c_str());
+    } else if (finished != last_done) {
+      std::fprintf(stderr, "progress: %lld/%lld finished (%lld done, %lld failed)\n", finished,
+                   static_cast<long long>(c.total()), static_cast<long long>(c.done()),
+                   static_cast<long long>(c.failed()));
+    }
+    last_done = finished;
+    if (c.state() != "active") break;
+    for (size_t i = 0; i < pids.size(); ++i) {
+      int st = 0;
+      if (pids[i] > 0 && waitpid(pids[i], &st, WNOHANG) == pids[i]) {
+        if (respawns >= 2 * a.workers) {
+          pids[i] = 0;
+          continue;
+        }
+        ++respawns;
+        spdlog::warn("sweep: worker process {} ended (status {}); starting another", pids[i], st);
+        pids[i] = spawn_worker(a, broker->worker_endpoint(), a.workers + respawns);
+      }
+    }
+    if (std::all_of(pids.begin(), pids.end(), [](pid_t p) { return p == 0; })) {
+      std::fprintf(stderr, "\nsweep: every worker process died; giving up (the sweep resumes when run again)\n");
+      rc = 1;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  stop_workers(pids, 10.0);
+  shutdown_broker();
+  if (rc != 0) throw ExitCode{rc};
+  const int s = summary(a, name, mono_s() - t0);
+  if (s != 0) throw ExitCode{s};
+}
+
+}  // namespace
+
+void register_sweep(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  CLI::App& cmd = sweep_command(app);
+  cmd.add_option("sweep", a->file, "SweepSpec file to run (text format or .json)");
+  cmd.add_option("--db", a->db, "SQLite soil-response database (created if missing; results are reused)");
+  cmd.add_option("--workers", a->workers, "Local worker processes")->default_val(a->workers)->check(CLI::PositiveNumber);
+  cmd.add_option("--threads", a->threads, "OpenMP threads per job (specs with numerics.threads = 0)")
+      ->default_val(a->threads);
+  cmd.add_option("--jobs-per-worker", a->jobs, "Jobs each worker runs at once")->default_val(a->jobs);
+  cmd.add_option("--spool", a->spool, "Workers' result spool directory (default $TMPDIR/soilsweep-spool-UID)");
+  add_scheduler_tuning(&cmd, a->cfg);
+  cmd.add_option("--log-level", a->log_level, "Log level of the scheduler and the workers")->default_val(a->log_level);
+  cmd.callback([a, &cmd] {
+    if (cmd.got_subcommand("expand")) return;
+    run_sweep(*a);
+  });
+}
+
+}  // namespace soilsweep::cli
