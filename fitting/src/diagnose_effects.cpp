@@ -123,10 +123,6 @@ Effect detect_plate_size(Diagnosis& d, const Options& opt) {
     e.evidence.push_back({"status", std::string("not evaluable: needs curves from at least two plate sizes")});
     return e;
   }
-  if (d.trials.size() < 3) {
-    e.evidence.push_back({"status", std::string("too few trials (< 3) for a trial-level test")});
-    return e;
-  }
   // Pressure of every trial's chosen shape model at one reference sinkage inside the depth
   // range all trials share: model-independent, and k's unit does not depend on n.
   double lo = d.shared_z_lo_m, hi = d.shared_z_hi_m;
@@ -149,12 +145,18 @@ Effect detect_plate_size(Diagnosis& d, const Options& opt) {
     nloc.push_back(t.best.local_exponent(z_ref));
   }
   const LinReg reg = linear_regression(x, y);
-  if (!reg.ok || reg.dof < 1) {
+  if (!reg.ok) {
     e.evidence.push_back({"status", std::string("regression on plate size failed")});
     return e;
   }
-  const double tq = student_t_quantile(0.975, reg.dof);
-  const double pv = t_pvalue(reg.c1 / reg.se1, reg.dof);
+  // One curve per plate size: the size exponent and the Bekker split are exact, but there is
+  // no trial scatter to test them against.
+  const bool testable = reg.dof >= 1;
+  if (!testable)
+    e.evidence.push_back({"status", std::string("one curve per plate size: size exponent and Bekker split "
+                                                "reported, no trial-level test (needs >= 3 trials)")});
+  const double tq = testable ? student_t_quantile(0.975, reg.dof) : kNaN;
+  const double pv = testable ? t_pvalue(reg.c1 / reg.se1, reg.dof) : kNaN;
   const double lr = std::log(sizes.back() / sizes.front());
   e.evidence.push_back({"z_ref_m", z_ref});
   e.evidence.push_back({"trials", static_cast<long>(y.size())});
@@ -193,7 +195,7 @@ Effect detect_plate_size(Diagnosis& d, const Options& opt) {
   const double d_aic = aic_from_sse(sse_b, T, 2) - aic_from_sse(sse_r, T, 2);
   const Estimate kc = interval("bekker_kc_kN_per_m_n1", bek.c1 / 1e3, bek.se1 / 1e3, tq);
   const Estimate kphi = interval("bekker_kphi_kN_per_m_n2", bek.c0 / 1e3, bek.se0 / 1e3, tq);
-  const bool ill = cond > 100 || kc.lo <= 0 || kc.hi <= 0 || kphi.lo <= 0;
+  const bool ill = !testable || cond > 100 || !(kc.lo > 0) || !(kphi.lo > 0);
   e.parameters.push_back(kc);
   e.parameters.push_back(kphi);
   e.parameters.push_back({"bekker_n", ns, ns, ns, false});
@@ -201,6 +203,8 @@ Effect detect_plate_size(Diagnosis& d, const Options& opt) {
   e.evidence.push_back({"bekker_ill_posed", ill});
   e.evidence.push_back({"bekker_reason",
                         std::string(!ill ? "kc and kphi positive with intervals clear of zero"
+                                    : !testable ? (bek.c1 < 0 ? "one curve per plate (no intervals); kc < 0: larger plate stiffer"
+                                                              : "one curve per plate: no intervals")
                                     : cond > 100 ? "plate sizes too close: condition number > 100"
                                     : bek.c1 < 0 ? "kc < 0: larger plate stiffer (Reece-type), not Bekker physics"
                                                  : "kc or kphi interval includes zero")});
@@ -210,7 +214,7 @@ Effect detect_plate_size(Diagnosis& d, const Options& opt) {
                                     : d_aic > 2 ? "reece" : d_aic < -2 ? "bekker" : "neither (|dAIC| <= 2)")});
   e.evidence.push_back({"form", std::string(reg.c1 > 0 ? "larger plate stiffer (Reece-type, frictional)"
                                                        : "smaller plate stiffer (Bekker kc/b > 0, cohesive)")});
-  e.detected = pv < opt.p_value;
+  e.detected = testable && pv < opt.p_value;
   // Gain: spread of the plate means of ln p(z_ref) about a size-independent level vs about the
   // fitted size law.
   double before = 0, after = 0, gm = 0;

@@ -145,4 +145,26 @@ PooledCurve pool_trials(std::span<const PreparedTrial> trials, int first_id) {
   return out;
 }
 
+std::vector<PlateData> prepare_plates(const MeasuredData& data, const PreprocessOptions& opt,
+                                      int average_levels) {
+  std::vector<PlateData> out;
+  int first_id = 0;
+  for (double d : data.plate_diameters()) {
+    PlateData pd;
+    pd.diameter_m = d;
+    for (const Trial* t : data.trials_of(d)) {
+      pd.trials.push_back(prepare_trial(*t, opt));
+      pd.spikes_removed += pd.trials.back().spikes_removed;
+      pd.unloading_removed += pd.trials.back().unloading_removed;
+    }
+    pd.pooled = pool_trials(pd.trials, first_id);
+    pd.pooled.plate_diameter_m = d;
+    first_id += static_cast<int>(pd.trials.size());
+    pd.averaged = average_trials(pd.trials, average_levels);
+    pd.averaged.plate_diameter_m = d;
+    out.push_back(std::move(pd));
+  }
+  return out;
+}
+
 }  // namespace soilsweep::fitting

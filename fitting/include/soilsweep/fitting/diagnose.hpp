@@ -109,6 +109,50 @@ struct Diagnosis {
   const Effect& effect(const std::string& id) const;  // throws std::out_of_range
 };
 
+// ---- against simulated soils (filled by the CLI from the database; plain data here) ----------
+struct SimMatch {
+  std::string job;           // database job id
+  std::string label;         // swept values, for people
+  double diameter_m = 0, k = 0, n = 0;  // k in N/m^(n+2)
+  double eq6_rel = 0;        // paper Eq. 6 |area difference| / measured area
+  double l2_log = 0;         // RMS of ln p difference over the shared depth range
+};
+struct SimulationReport {
+  bool evaluated = false;
+  std::string reason;                    // why not, when not evaluated
+  std::string database;
+  long soils = 0;                        // simulated results considered
+  double measured_k = 0, measured_n = 0;  // measured Bernstein law (all trials of the plate matched)
+  double match_diameter_m = 0;
+  double z_lo_m = 0, z_hi_m = 0;         // depth range of the comparison
+  std::vector<SimMatch> best_eq6, best_l2;
+  // Remaining error of the best L2 match: ln(p_measured / p_simulated) at depths z.
+  std::vector<double> profile_z_m, profile_ln_ratio;
+  double db_n_min = 0, db_n_max = 0, db_k_min = 0, db_k_max = 0;
+  std::vector<std::string> unreachable;  // measured features no simulated soil produces
+};
+struct GainRow {
+  std::string effect, extension, spec_name, job;
+  double rmse_lnp_before = 0, rmse_lnp_after = 0;  // against the measured curve, shared range
+  double eq6_before = 0, eq6_after = 0;            // relative Eq. 6 difference
+  double heldout_before = std::numeric_limits<double>::quiet_NaN();
+  double heldout_after = std::numeric_limits<double>::quiet_NaN();
+};
+struct GainReport {
+  bool evaluated = false;
+  std::string reason;
+  std::string mode;  // "none", "local", "submit"
+  std::vector<GainRow> rows;
+  std::vector<std::string> notes;
+};
+
+// The stable JSON document of `soilsweep diagnose --json` (schema in docs/diagnosis.md).
+std::string to_json(const Diagnosis& d, const std::vector<std::string>& files,
+                    const SimulationReport& sim, const GainReport& gain);
+// The same content as a Markdown report (`--report out.md`).
+std::string to_markdown(const Diagnosis& d, const std::vector<std::string>& files,
+                        const SimulationReport& sim, const GainReport& gain);
+
 // Pressure on an unload-reload branch at sinkage z by Wong's law, p = p_u - (k0 + Au z_u)(z_u - z),
 // clipped at zero.
 double wong_unload_p(const UnloadBranch& b, double z_m, double k0, double au);

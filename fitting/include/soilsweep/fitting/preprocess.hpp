@@ -64,4 +64,20 @@ struct PooledCurve {
 };
 PooledCurve pool_trials(std::span<const PreparedTrial> trials, int first_id = 0);
 
+// Everything above for a whole measured file, one entry per plate diameter (ascending): the
+// prepared trials, their pooled points (trial ids unique across plates) and averaged curve.
+struct PlateData {
+  double diameter_m = 0;
+  std::vector<PreparedTrial> trials;
+  PooledCurve pooled;
+  AveragedCurve averaged;
+  size_t spikes_removed = 0, unloading_removed = 0;
+};
+std::vector<PlateData> prepare_plates(const MeasuredData& data, const PreprocessOptions& opt = {},
+                                      int average_levels = 30);
+
+// Trials needed before intervals are made cluster-robust over trials (fewer: points are taken
+// as independent, which understates the uncertainty when trials scatter).
+inline constexpr int kMinTrialsForClusterIntervals = 5;
+
 }  // namespace soilsweep::fitting
