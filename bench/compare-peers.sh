@@ -14,7 +14,7 @@
 #   soilsweep/LAMMPS ratio: X      (case (a), 100,000 spheres, 2 threads, per core, wall clock)
 #
 # Environment: BUILD (soilsweep build dir, default build-peers), WORK (scratch, default BUILD/peers-work),
-# REPS (3), STEPS (2000; 100k runs use STEPS/2), WARM (200), SIZES ("20000 100000"), THREADS ("1 2"),
+# TABLE_ONLY=1 (no runs: the table of WORK/results.tsv), REPS (3), STEPS (2000; 100k runs use STEPS/2), WARM (200), SIZES ("20000 100000"), THREADS ("1 2"),
 # BED=shared|make (make: soilsweep fills and settles its own 20k bed; default shared when
 # ../shared/bench-peers/bed_20k.bench.data.gz exists), LAMMPS_MODELS ("hertz hm": gran/hertz/history and
 # granular hertz/material+mindlin+tsuji), NO_INSTALL=1 (do not apt-get).
@@ -142,12 +142,13 @@ EOF
 
 # --- 5. the runs ---------------------------------------------------------------------------------------
 RES=$WORK/results.tsv
-: >"$RES"
 load() { cut -d' ' -f1 /proc/loadavg; }
 # peer run: prints "loop_s cpu_pct" of the timed (second) run from the log
 peer_times() {
   awk '/^Loop time of/ {t = $4} /% CPU use with/ {c = $1; sub("%", "", c)} END {if (t == "") exit 1; print t, (c == "" ? "nan" : c)}' "$1"
 }
+run_all() {
+: >"$RES"
 echo "compare-peers: $(date -u +%FT%TZ), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')), load $(load)"
 for rep in $(seq 1 "$REPS"); do
   for n in $SIZES; do
@@ -176,6 +177,9 @@ for rep in $(seq 1 "$REPS"); do
   done
   echo "  repetition $rep of $REPS done (load $(load))"
 done
+}
+# TABLE_ONLY=1: print the table of an earlier (possibly interrupted) run's WORK/results.tsv
+[ "${TABLE_ONLY:-0}" = 1 ] || run_all
 # contacts per sphere as each code counts them (timed run, last thermo line: c_zavg)
 for f in "$WORK"/lmp_hertz_20000_1.log "$WORK"/liggghts_20000_1.log; do
   [ -f "$f" ] && awk -v f="$(basename "$f")" '/^ *Step/ {h = 1; next} h && NF >= 5 && $1 ~ /^[0-9]+$/ {z = $4} END {printf "  %s: contacts/sphere %s\n", f, z}' "$f"

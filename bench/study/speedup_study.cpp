@@ -1,0 +1,88 @@
+// One run of the numerical speed-up study (issue 8 item 3; bench/study/run-speedup-study.sh):
+// the `coarse` preset on a scaled bed, at a given plate speed and time-step fraction, fitted to
+// p = k z^n (paper Eq. 5). Prints one tab-separated line:
+//   speed_m_s fraction seed dt_s k n k_se n_se r2 porosity porosity_se inertial_number p_end_pa
+//   sinkage_m spheres steps sphere_steps wall_s
+//   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T]
+// --scale X multiplies the box lengths, the bed height, the pre-compression, the plate diameter and
+// the sinkage (plate travel) of the preset by X (particles keep their size); the study uses 0.6.
+// Inertial number at the end of penetration: I = gamma_dot d / sqrt(p / rho) with gamma_dot = v / D
+// (plate speed over plate diameter), d the volume-equivalent diameter of a mean particle, p the
+// mean plate pressure over the last 10 % of the sinkage.
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "soilsweep/dem/clump.hpp"
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/fitting/bernstein.hpp"
+#include "soilsweep/spec/spec.hpp"
+#include "soilsweep/worker/sim_config.hpp"
+
+using namespace soilsweep;
+
+int main(int argc, char** argv) {
+  spdlog::set_level(spdlog::level::warn);
+  double speed = 0.1, fraction = 0.15, scale = 0.6;
+  int threads = 1;
+  std::uint64_t seed = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const char* v = argv[i + 1];
+    if (k == "--speed") speed = std::atof(v);
+    else if (k == "--fraction") fraction = std::atof(v);
+    else if (k == "--seed") seed = std::strtoull(v, nullptr, 10);
+    else if (k == "--scale") scale = std::atof(v);
+    else if (k == "--threads") threads = std::atoi(v);
+    else { std::fprintf(stderr, "speedup_study: unknown option %s\n", k.c_str()); return 2; }
+  }
+  try {
+    setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
+    dem::Config c = worker::to_dem_config(spec::load_sim_spec("coarse"));
+    const double travel = c.bevameter.speed_m_s * c.bevameter.duration_s * scale;  // sinkage budget, m
+    c.bed.box_length_x_m *= scale;
+    c.bed.box_length_y_m *= scale;
+    c.bed.box_height_m *= scale;
+    c.bed.fill_height_m *= scale;
+    c.bed.top_layer_height_m *= scale;
+    c.bed.precompression_m *= scale;
+    c.bevameter.diameter_m *= scale;
+    c.bevameter.speed_m_s = speed;
+    c.bevameter.duration_s = travel / speed;
+    c.numerics.time_step_s = 0;
+    c.numerics.rayleigh_fraction = fraction;
+    c.numerics.seed = seed;
+    c.numerics.threads = threads;
+    const dem::Result r = dem::run_bevameter(c);
+    std::vector<double> z, p;
+    double zmax = 0;
+    for (const auto& s : r.trace) zmax = std::max(zmax, s.sinkage_m);
+    double pend = 0;
+    int nend = 0;
+    for (const auto& s : r.trace) {
+      z.push_back(s.sinkage_m);
+      p.push_back(s.pressure_pa);
+      if (s.sinkage_m >= 0.9 * zmax) pend += s.pressure_pa, ++nend;
+    }
+    pend /= std::max(nend, 1);
+    const fitting::PowerFit f = fitting::fit_bernstein(z, p);
+    const dem::ClumpTemplate t = dem::make_template(c.particle.shape, c.particle.sphere_radius_m,
+                                                    c.particle.sphere_spacing_m, c.material.density_kg_m3);
+    const double d = std::cbrt(6 * t.volume_m3 / std::numbers::pi);
+    const double inertial = (speed / c.bevameter.diameter_m) * d / std::sqrt(std::max(pend, 1e-9) / c.material.density_kg_m3);
+    std::printf("%g\t%g\t%llu\t%.4g\t%.6g\t%.5f\t%.4g\t%.4f\t%.4f\t%.5f\t%.5f\t%.3g\t%.5g\t%.4f\t%lld\t%lld\t%.4g\t%.1f\n",
+                speed, fraction, static_cast<unsigned long long>(seed), r.dt_s, f.ok ? f.k : NAN, f.ok ? f.n : NAN,
+                f.k_se, f.n_se, f.r2, r.porosity, r.porosity_stderr, inertial, pend, zmax,
+                static_cast<long long>(r.spheres), static_cast<long long>(r.steps),
+                static_cast<double>(r.spheres) * static_cast<double>(r.steps), r.wall_s);
+    return f.ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "speedup_study: %s\n", e.what());
+    return 1;
+  }
+}
