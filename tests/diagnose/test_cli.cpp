@@ -1,0 +1,130 @@
+// `soilsweep diagnose` as a user runs it: synthetic measured files with a hidden effect, the JSON
+// schema (one entry per catalogue effect), the Markdown report, and one-line user errors.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "synth.hpp"
+
+namespace soilsweep::diagnose_test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+Run run(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path() / ("soilsweep-diag-cli-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string err_file = (dir / "stderr.txt").string();
+  const std::string cmd = std::string(SOILSWEEP_BIN) + " " + args + " 2>" + err_file;
+  Run r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream e(err_file);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+fs::path temp_file(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("soilsweep-diag-cli-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+// The JSON object of one effect (from its "id" to the next effect).
+std::string effect_block(const std::string& json, const std::string& id) {
+  const auto at = json.find("{\"id\": \"" + id + "\"");
+  if (at == std::string::npos) return "";
+  const auto next = json.find("{\"id\": ", at + 1);
+  return json.substr(at, next == std::string::npos ? std::string::npos : next - at);
+}
+
+TEST(DiagnoseCli, JsonNamesThePlantedOffsetWithItsValue) {
+  SynthOptions o;
+  o.plant = Plant::seating_offset;
+  const Synth s = make_synthetic(o, 42);
+  const auto csv = temp_file("offset.csv");
+  write_csv(s, csv.string());
+  const Run r = run(csv.string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const auto& id : fitting::diagnose::effect_ids()) {
+    const std::string b = effect_block(r.out, id);
+    ASSERT_FALSE(b.empty()) << "no entry for " << id << " in\n" << r.out;
+    for (const char* key : {"\"detected\": ", "\"evidence\": {", "\"parameters\": {", "\"cause\": ", "\"extension\": "})
+      EXPECT_NE(b.find(key), std::string::npos) << id << " lacks " << key;
+    EXPECT_EQ(r.out.find("{\"id\": \"" + id + "\"", r.out.find("{\"id\": \"" + id + "\"") + 1), std::string::npos)
+        << id << " listed twice";
+    const bool detected = b.find("\"detected\": true") != std::string::npos;
+    EXPECT_EQ(detected, id == "seating_offset") << id;
+  }
+  std::smatch m;
+  const std::string b = effect_block(r.out, "seating_offset");
+  ASSERT_TRUE(std::regex_search(b, m, std::regex("\"offset_mm\": \\{\"value\": ([-0-9.eE+]+), \"ci95\": \\[")));
+  EXPECT_NEAR(std::stod(m[1]), 1e3 * s.offset_m, 0.5);
+  for (const char* key : {"\"simulation\": {\"evaluated\": false", "\"gain\": {\"evaluated\": false", "\"schema\": "})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+  const std::string ps = effect_block(r.out, "particle_scale");
+  EXPECT_NE(ps.find("not evaluable: needs"), std::string::npos);
+}
+
+TEST(DiagnoseCli, ReportAndTextForTwoFiles) {
+  SynthOptions o;
+  o.plant = Plant::layered_bed;
+  o.diameters_m = {0.04};
+  const Synth a = make_synthetic(o, 5);
+  o.diameters_m = {0.08};
+  const Synth b = make_synthetic(o, 6);
+  const auto fa = temp_file("a.csv"), fb = temp_file("b.csv"), md = temp_file("report.md");
+  write_csv(a, fa.string());
+  write_csv(b, fb.string());
+  const Run r = run(fa.string() + " " + fb.string() + " --report " + md.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("layered_bed"), std::string::npos);
+  std::ifstream in(md);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("# soilsweep diagnosis"), std::string::npos);
+  EXPECT_NE(ss.str().find("| `layered_bed` | **yes**"), std::string::npos) << ss.str();
+}
+
+TEST(DiagnoseCli, MalformedFileGivesOneLineWithItsLine) {
+  const auto csv = temp_file("bad.csv");
+  {
+    std::ofstream out(csv);
+    out << "trial,plate_diameter_m,sinkage_mm,pressure_kPa\nA,0.04,1.0,2.0\nA,0.04,abc,3.0\n";
+  }
+  const Run r = run(csv.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("bad.csv"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("3"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST(DiagnoseCli, ExtendNeedsADatabase) {
+  SynthOptions o;
+  const Synth s = make_synthetic(o, 3);
+  const auto csv = temp_file("clean.csv");
+  write_csv(s, csv.string());
+  const Run r = run(csv.string() + " --extend local");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--db"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace soilsweep::diagnose_test
