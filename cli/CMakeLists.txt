@@ -7,6 +7,7 @@ add_executable(soilsweep
   cmd_health.cpp
   cmd_backup.cpp
   cmd_run.cpp
+  cmd_verify.cpp
   cmd_scheduler.cpp
   cmd_worker.cpp
   cmd_submit.cpp

@@ -13,6 +13,7 @@ void register_query(CLI::App& app);
 void register_run(CLI::App& app);
 void register_scheduler(CLI::App& app);
 void register_spec(CLI::App& app);
+void register_verify(CLI::App& app);
 void register_status(CLI::App& app);
 void register_submit(CLI::App& app);
 void register_sweep(CLI::App& app);

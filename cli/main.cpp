@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   // Registration order is the order in --help.
   soilsweep::cli::register_run(app);
   soilsweep::cli::register_spec(app);
+  soilsweep::cli::register_verify(app);
   soilsweep::cli::register_sweep_expand(app);
   soilsweep::cli::register_sweep(app);
   soilsweep::cli::register_scheduler(app);

@@ -8,6 +8,8 @@ add_library(soilsweep_dem STATIC
   src/forces.cpp
   src/lammps_data.cpp
   src/neighbor.cpp
+  src/verify_bodies.cpp
+  src/verify_contact.cpp
   src/world.cpp
 )
 target_include_directories(soilsweep_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -52,6 +52,7 @@ void World::build_lists() {
   std::swap(orow_, row_); std::swap(opj_, pj_); std::swap(opact_, pact_); std::swap(oph_, ph_);
   std::swap(owi_, wi_); std::swap(owg_, wg_); std::swap(owact_, wact_); std::swap(owh_, wh_);
   const int H = s_.law == ContactLaw::Eepa ? 5 : 3;
+  threads_now_ = static_cast<int>(std::clamp<std::size_t>(ns / kSpheresPerThread, 1, static_cast<std::size_t>(requested_threads_)));
   const int T = nthreads();
 
   // ---- cells ---------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ namespace soilsweep::dem {
 
 World::World(const WorldSettings& s) : s_(s) {
   if (s_.threads <= 0) s_.threads = omp_get_max_threads();
+  requested_threads_ = s_.threads;
   acc_.resize(static_cast<std::size_t>(s_.threads));
   if (!(s_.dt > 0)) throw Error("time step must be > 0");
   if (!(s_.skin > 0)) throw Error("neighbour skin must be > 0");
@@ -224,7 +225,7 @@ double World::min_sphere_radius() const {
 }
 
 std::size_t World::bytes_per_sphere() const {
-  return sizeof(SphereState) + sizeof(SphereAcc) * acc_.size() + sizeof(V3) + sizeof(int);
+  return sizeof(SphereState) + sizeof(SphereAcc) * static_cast<std::size_t>(threads_now_) + sizeof(V3) + sizeof(int);
 }
 std::size_t World::bytes_per_pair() const {
   const std::size_t h = s_.law == ContactLaw::Eepa ? 5 : 3;

@@ -143,7 +143,12 @@ class World {
   void update_sphere(std::size_t b);
   void kick(double half_dt);
   void drift();
-  int nthreads() const { return s_.threads; }
+  // Threads actually used: the requested count, but at most one per kSpheresPerThread spheres
+  // (OpenMP start-up costs more than it saves on small worlds). A function of the requested count
+  // and the sphere count only, so runs stay bit-for-bit reproducible for a fixed thread setting.
+  int nthreads() const { return threads_now_; }
+  static constexpr std::size_t kSpheresPerThread = 3000;
+  int requested_threads_ = 1, threads_now_ = 1;
 
   WorldSettings s_;
   std::vector<Material> mats_;

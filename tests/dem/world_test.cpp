@@ -1,0 +1,187 @@
+// Engine invariants: determinism, history across rebuilds and removals, the stability limit, the
+// blow-up guard, rigid-body rotation, the porosity probe.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "soilsweep/dem/bed.hpp"
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/dem/world.hpp"
+
+namespace soilsweep::dem {
+namespace {
+
+Material eepa_paper() {
+  Material m;
+  m.contact_law = ContactLaw::Eepa;
+  m.static_friction = 0.6;
+  m.rolling_friction = 0.01;
+  m.eepa.pull_off_force_n = -10;
+  return m;
+}
+
+// FNV-1a over the raw bytes of all positions and velocities.
+std::uint64_t state_hash(const World& w) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](double v) {
+    unsigned char b[8];
+    std::memcpy(b, &v, 8);
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
+  };
+  for (std::size_t b = 0; b < w.num_bodies(); ++b) {
+    const V3 x = w.position(b), v = w.velocity(b), L = w.angular_momentum(b);
+    for (double d : {x.x, x.y, x.z, v.x, v.y, v.z, L.x, L.y, L.z}) mix(d);
+  }
+  return h;
+}
+
+// A small EEPA bed of triple clumps settling in a box. `extra` adds an isolated body first.
+World make_bed(int threads, double skin, bool extra = false, int steps = 1500) {
+  WorldSettings ws;
+  ws.dt = 5e-5;
+  ws.skin = skin;
+  ws.threads = threads;
+  ws.law = ContactLaw::Eepa;
+  World w(ws);
+  const int mat = w.add_material(eepa_paper());
+  const int t = w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
+  const double L = 0.12;
+  Geometry g;
+  g.normal = {0, 0, 1};
+  w.add_geometry(g);
+  const V3 ns[4] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
+  for (const V3& n : ns) {
+    g.normal = n;
+    g.point = {n.x < 0 ? L : 0, n.y < 0 ? L : 0, 0};
+    w.add_geometry(g);
+  }
+  if (extra) w.add_body(t, 1.0, mat, {0.06, 0.06, 5.0});  // far above, never touches anything
+  std::mt19937_64 rng(11);
+  insert_random(w, t, mat, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 150, {0, 0, 0}, {L, L, 0.3}, rng);
+  w.step(steps);
+  return w;
+}
+
+TEST(World, DeterministicForFixedSeedAndThreads) {
+  for (int threads : {1, 2}) {
+    World a = make_bed(threads, 0.002), b = make_bed(threads, 0.002);
+    EXPECT_EQ(state_hash(a), state_hash(b)) << threads << " thread(s)";
+    EXPECT_GT(a.stats().contacts, 100);
+  }
+}
+
+TEST(World, ContactHistorySurvivesRebuilds) {
+  // A tiny skin rebuilds the list almost every step, a large one rarely: with history carried by
+  // key the contact forces, and so the trajectories, are bit-identical.
+  World a = make_bed(1, 0.0002), b = make_bed(1, 0.006);
+  EXPECT_GT(a.stats().rebuilds, 5 * b.stats().rebuilds);
+  EXPECT_EQ(state_hash(a), state_hash(b));
+}
+
+TEST(World, ContactHistorySurvivesRemoval) {
+  World a = make_bed(1, 0.002, false, 600);
+  World b = make_bed(1, 0.002, true, 600);
+  std::vector<char> rm(b.num_bodies(), 0);
+  rm[0] = 1;
+  b.remove_bodies(rm);
+  a.step(600);
+  b.step(600);
+  ASSERT_EQ(a.num_bodies(), b.num_bodies());
+  EXPECT_EQ(state_hash(a), state_hash(b));
+}
+
+TEST(World, TorqueFreeClumpConservesEnergyAndAngularMomentum) {
+  WorldSettings ws;
+  ws.dt = 1e-5;
+  ws.gravity = {0, 0, 0};
+  World w(ws);
+  const int mat = w.add_material(Material{});
+  const int t = w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
+  w.add_body(t, 1.0, mat, {0, 0, 0}, qnormalized({0.9, 0.1, 0.3, 0.2}), {}, {3.0, 40.0, -7.0});
+  const double e0 = w.kinetic_energy();
+  const double l0 = norm(w.angular_momentum(0));
+  w.step(20000);
+  EXPECT_NEAR(w.kinetic_energy() / e0, 1.0, 1e-5);
+  EXPECT_NEAR(norm(w.angular_momentum(0)) / l0, 1.0, 1e-12);
+  const Quat q = w.orientation(0);
+  EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 1e-12);
+}
+
+TEST(World, ScaledBodyMassAndInertia) {
+  World w(WorldSettings{});
+  const int mat = w.add_material(Material{});
+  const ClumpTemplate tt = make_template(Shape::TripleSphere, 0.01, 0.01, 2500);
+  const int t = w.add_template(tt);
+  w.add_body(t, 1.2, mat, {0, 0, 0});
+  EXPECT_NEAR(w.mass(0), tt.mass_kg * std::pow(1.2, 3), 1e-15);
+  EXPECT_NEAR(w.principal_inertia(0).y, tt.inertia_kg_m2.y * std::pow(1.2, 5), 1e-18);
+  EXPECT_NEAR(w.sphere(0).r, 0.012, 1e-15);
+}
+
+TEST(World, BlowUpNamesStepAndParticle) {
+  WorldSettings ws;
+  ws.dt = 2e-4;
+  ws.gravity = {0, 0, 0};
+  World w(ws);
+  const int mat = w.add_material(Material{});
+  const int t = w.add_template(make_template(Shape::SingleSphere, 0.01, 0, 2500));
+  w.add_body(t, 1.0, mat, {-0.011, 0, 0}, {}, {30, 0, 0});
+  w.add_body(t, 1.0, mat, {0.011, 0, 0}, {}, {-30, 0, 0});
+  try {
+    w.step(100);
+    FAIL() << "no blow-up detected";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("step"), std::string::npos) << m;
+    EXPECT_NE(m.find("particle"), std::string::npos) << m;
+  }
+}
+
+TEST(Config, RefusesTimeStepAboveStabilityLimit) {
+  Config c;
+  c.material.contact_law = ContactLaw::Eepa;
+  c.particle.size = {1.0, 0.1, 0.75, 1.25};
+  const double tr = rayleigh_time(0.0075, c.material);
+  EXPECT_NEAR(max_stable_time_step(c), 0.5 * tr, 1e-15);
+  EXPECT_NEAR(tr, 5.74e-4, 0.01e-4);  // PHYSICS.md 7 paper check
+  c.numerics.time_step_s = 0.49 * tr;
+  EXPECT_NO_THROW(validate(c));
+  c.numerics.time_step_s = 0.51 * tr;
+  try {
+    validate(c);
+    FAIL() << "dt above the limit accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stability limit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Porosity, SingleSphereInCylinder) {
+  World w(WorldSettings{});
+  const int mat = w.add_material(Material{});
+  const int t = w.add_template(make_template(Shape::SingleSphere, 0.02, 0, 2500));
+  w.add_body(t, 1.0, mat, {0.1, 0.1, 0.05});
+  const std::int64_t n = 400000;
+  const Porosity p = measure_porosity(w, 0.1, 0.1, 0.04, 0.01, 0.09, n, 5);
+  const double exact = 1 - (4.0 / 3.0 * M_PI * 0.02 * 0.02 * 0.02) / (M_PI * 0.04 * 0.04 * 0.08);
+  EXPECT_NEAR(p.union_sampled, exact, 4 * p.stderr_);
+  EXPECT_LT(p.stderr_, 1e-3);
+  EXPECT_NEAR(p.mass_based, exact, 1e-12);
+}
+
+TEST(Porosity, OverlappingSpheresCountedOnce) {
+  // two coincident spheres: the union is one sphere, the mass-based estimate counts it twice
+  World w(WorldSettings{});
+  const int mat = w.add_material(Material{});
+  const int t = w.add_template(make_template(Shape::SingleSphere, 0.02, 0, 2500));
+  w.add_body(t, 1.0, mat, {0.1, 0.1, 0.05});
+  w.add_body(t, 1.0, mat, {0.1, 0.1, 0.05});
+  const Porosity p = measure_porosity(w, 0.1, 0.1, 0.04, 0.01, 0.09, 400000, 5);
+  const double solid = (4.0 / 3.0 * M_PI * 0.02 * 0.02 * 0.02) / (M_PI * 0.04 * 0.04 * 0.08);
+  EXPECT_NEAR(p.union_sampled, 1 - solid, 4 * p.stderr_);
+  EXPECT_NEAR(p.mass_based, 1 - 2 * solid, 1e-12);
+}
+
+}  // namespace
+}  // namespace soilsweep::dem
