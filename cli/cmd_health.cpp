@@ -41,7 +41,8 @@ void register_health(CLI::App& app) {
       reply = scheduler::call_scheduler(args->scheduler, req, args->timeout_s, keys);
     } catch (const scheduler::ClientError& e) {
       throw ExitCode{fail(std::string("health: ") + e.what() +
-                          (keys.enabled ? "" : " (if the scheduler uses CURVE, pass --curve-secret/--curve-server-key)"))};
+                          (keys.enabled ? " (or this key is not in the scheduler's --curve-allow directory)"
+                                        : " (if the scheduler uses CURVE, pass --curve-secret/--curve-server-key)"))};
     }
     if (!reply.has_status()) throw ExitCode{fail("health: the scheduler at " + args->scheduler + " sent no status")};
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -47,6 +47,11 @@ void register_scheduler(CLI::App& app) {
   cmd->add_option("--bind", a->cfg.worker_endpoint, "Worker endpoint (ZeroMQ ROUTER)")->default_val(a->cfg.worker_endpoint);
   cmd->add_option("--client-bind", a->cfg.client_endpoint, "Client endpoint for submit, status, cancel")
       ->default_val(a->cfg.client_endpoint);
+  // CURVE (deploy issue): both = authenticated, encrypted sockets; neither = loopback only.
+  cmd->add_option("--curve-secret", a->cfg.curve_secret_file,
+                  "CURVE key pair of the scheduler (.key_secret from 'soilsweep keygen'); needs --curve-allow");
+  cmd->add_option("--curve-allow", a->cfg.curve_allow_dir,
+                  "Directory of the *.key public keys of admitted workers and clients; needs --curve-secret");
   add_scheduler_tuning(cmd, a->cfg);
   cmd->add_option("--log-level", a->log_level, "trace, debug, info, warn, error, off")->default_val(a->log_level);
   cmd->callback([a] {

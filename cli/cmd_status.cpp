@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "curve_options.hpp"
 #include "service_common.hpp"
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/client.hpp"
@@ -20,6 +21,7 @@ struct StatusArgs {
   bool json = false;
   double interval_s = 2;
   double timeout_s = 10;
+  scheduler::curve::ClientKeyFiles keys;  // CURVE (deploy)
 };
 
 std::string status_json(const v1::StatusReply& s) {
@@ -90,15 +92,17 @@ void register_status(CLI::App& app) {
   cmd->add_option("--interval", a->interval_s, "Refresh interval with --watch, s")->default_val(a->interval_s);
   cmd->add_option("--timeout", a->timeout_s, "Seconds to wait for the scheduler's reply")->default_val(a->timeout_s);
   cmd->add_flag("--json", a->json, "One JSON object (per refresh) with the counts per state");
+  add_curve_client_options(cmd, a->keys);
   cmd->callback([a] {
     service::install_signal_handlers();
+    const auto keys = load_curve_client_keys(a->keys);
     v1::ClientRequest req;
     req.mutable_status()->set_sweep_name(a->sweep.empty() ? "" : service::sweep_name_of(a->sweep));
     const bool tty = isatty(STDOUT_FILENO) != 0;
     for (;;) {
       v1::StatusReply s;
       try {
-        s = scheduler::call_scheduler(a->scheduler, req, a->timeout_s).status();
+        s = scheduler::call_scheduler(a->scheduler, req, a->timeout_s, keys).status();
       } catch (const scheduler::ClientError& e) {
         throw ExitCode{fail(e.what())};
       }

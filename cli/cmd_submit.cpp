@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "curve_options.hpp"
 #include "service_common.hpp"
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/client.hpp"
@@ -14,6 +15,7 @@ struct SubmitArgs {
   std::string scheduler = service::kDefaultScheduler;
   double timeout_s = 60;
   bool json = false;
+  scheduler::curve::ClientKeyFiles keys;  // CURVE (deploy)
 };
 }  // namespace
 
@@ -24,12 +26,13 @@ void register_submit(CLI::App& app) {
   cmd->add_option("--scheduler", a->scheduler, "Scheduler client endpoint")->default_val(a->scheduler);
   cmd->add_option("--timeout", a->timeout_s, "Seconds to wait for the scheduler's reply")->default_val(a->timeout_s);
   cmd->add_flag("--json", a->json, "Print the reply as one JSON object");
+  add_curve_client_options(cmd, a->keys);
   cmd->callback([a] {
     v1::ClientRequest req;
     *req.mutable_submit() = service::load_submission(a->file, dem::engine_version());
     v1::ClientReply reply;
     try {
-      reply = scheduler::call_scheduler(a->scheduler, req, a->timeout_s);
+      reply = scheduler::call_scheduler(a->scheduler, req, a->timeout_s, load_curve_client_keys(a->keys));
     } catch (const scheduler::ClientError& e) {
       throw ExitCode{fail(e.what())};
     }

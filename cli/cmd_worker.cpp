@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "curve_options.hpp"
 #include "service_common.hpp"
 #include "soilsweep/worker/daemon.hpp"
 #include "soilsweep/worker/dem_job.hpp"
@@ -12,6 +13,7 @@ namespace {
 struct WorkerArgs {
   worker::Options opt;
   std::string log_level = "info";
+  scheduler::curve::ClientKeyFiles keys;  // CURVE (deploy)
 };
 }  // namespace
 
@@ -40,7 +42,9 @@ void register_worker(CLI::App& app) {
       ->default_val(o.result_resend_s);
   cmd->add_option("--linger-ms", o.linger_ms, "Socket linger on close, ms")->default_val(o.linger_ms);
   cmd->add_option("--log-level", a->log_level, "trace, debug, info, warn, error, off")->default_val(a->log_level);
+  add_curve_client_options(cmd, a->keys);
   cmd->callback([a] {
+    a->opt.curve = load_curve_client_keys(a->keys);
     service::setup_logging(a->log_level);
     service::install_signal_handlers();
     worker::DemJobRunner runner;
