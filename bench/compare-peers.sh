@@ -9,9 +9,10 @@
 # ("Loop time"); the codes are run one after another inside each repetition, and the best of REPS
 # counts, so all see the same machine load. The decks are written to bench/peers/ by this script.
 #
-# Prints a table of sphere-steps/s and sphere-steps/s per core (wall clock and, where the run
-# reports it, per CPU-second), the ratios, the core count and the load; last line:
-#   soilsweep/LAMMPS ratio: X      (case (a), 100,000 spheres, 2 threads, per core, wall clock)
+# Prints a table of sphere-steps/s, per core (wall clock) and per CPU-second of the timed loop, the
+# ratios, the core count and the load; last line:
+#   soilsweep/LAMMPS ratio: X      (case (a), 100,000 spheres, 2 threads; METRIC=cpu (default): per
+#                                  CPU-second, which a loaded shared machine does not distort; METRIC=wall)
 #
 # Environment: BUILD (soilsweep build dir, default build-peers), WORK (scratch, default BUILD/peers-work),
 # TABLE_ONLY=1 (no runs: the table of WORK/results.tsv), REPS (3), STEPS (2000; 100k runs use STEPS/2), WARM (200), SIZES ("20000 100000"), THREADS ("1 2"),
@@ -167,12 +168,16 @@ for rep in $(seq 1 "$REPS"); do
         printf 'LAMMPS-%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$m" "$n" "$t" "$steps" "$s" \
           "$(awk -v s="$s" -v p="$pct" -v t="$t" 'BEGIN {print (p == "nan" ? "nan" : s * p / 100 * t)}')" "$(load)" >>"$RES"
       done
+      # LIGGGHTS prints no CPU use: CPU-seconds of the timed loop = CPU of the whole run minus CPU of the
+      # same run with 0 timed steps (read_data + warm-up), both measured by /usr/bin/time over mpirun
       log=$WORK/liggghts_${n}_${t}.log
-      (cd "$WORK" && OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$t" liggghts -in "$DECKS/in.peer.liggghts" -log "$log" -screen none \
-        -var data "${DATA[$n]}" -var nsteps "$steps" -var nwarm "$WARM")
+      for ns in 0 "$steps"; do
+        (cd "$WORK" && OMP_NUM_THREADS=1 /usr/bin/time -f "%U %S" -o "$WORK/time_$ns.txt" "${MPIRUN[@]}" "$t" liggghts \
+          -in "$DECKS/in.peer.liggghts" -log "$log" -screen none -var data "${DATA[$n]}" -var nsteps "$ns" -var nwarm "$WARM")
+      done
       read -r s pct <<<"$(peer_times "$log")"
-      printf 'LIGGGHTS\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" \
-        "$(awk -v s="$s" -v p="$pct" -v t="$t" 'BEGIN {print (p == "nan" ? "nan" : s * p / 100 * t)}')" "$(load)" >>"$RES"
+      cpu=$(awk 'FNR == 1 {c[++k] = $1 + $2} END {print c[2] - c[1]}' "$WORK/time_0.txt" "$WORK/time_$steps.txt")
+      printf 'LIGGGHTS\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
     done
   done
   echo "  repetition $rep of $REPS done (load $(load))"
@@ -193,7 +198,7 @@ if grep -qw edinburgh <<<"$LIGGGHTS_STYLES" && grep -qw multisphere <<<"$LIGGGHT
 else
   CASEB="the Debian LIGGGHTS build lacks model edinburgh and/or fix multisphere: not run"
 fi
-awk -F'\t' -v cores="$(nproc)" -v sizes="$SIZES" -v thr="$THREADS" -v caseb="$CASEB" '
+awk -F'\t' -v metric="${METRIC:-cpu}" -v cores="$(nproc)" -v sizes="$SIZES" -v thr="$THREADS" -v caseb="$CASEB" '
   { key = $1 SUBSEP $2 SUBSEP $3; r = $2 * $4 / $5; if (!(key in best) || r > best[key]) {best[key] = r; cpu[key] = ($6 == "nan" || $6 == "" ? 0 : $2 * $4 / $6)}
     lo = (lo == "" || $7 + 0 < lo + 0 ? $7 : lo); hi = ($7 + 0 > hi + 0 ? $7 : hi) }
   END {
@@ -208,7 +213,9 @@ awk -F'\t' -v cores="$(nproc)" -v sizes="$SIZES" -v thr="$THREADS" -v caseb="$CA
       if ((k in best) && (s in best)) printf "  soilsweep/%-13s %7d spheres, %d thr: %5.2f  [%s]\n", C[c], N[a], T[b], best[s] / best[k],
         (cpu[k] > 0 && cpu[s] > 0 ? sprintf("%.2f", cpu[s] / cpu[k]) : "-") }
     k = "LAMMPS-hertz" SUBSEP 100000 SUBSEP 2; s = "soilsweep" SUBSEP 100000 SUBSEP 2
-    last = ((k in best) && (s in best)) ? sprintf("%.2f", best[s] / best[k]) : "n/a (run SIZES with 100000 and THREADS with 2)"
+    if (metric == "wall") last = ((k in best) && (s in best)) ? sprintf("%.2f", best[s] / best[k]) : "n/a (run SIZES with 100000 and THREADS with 2)"
+    else last = (cpu[k] > 0 && cpu[s] > 0) ? sprintf("%.2f", cpu[s] / cpu[k]) : "n/a (run SIZES with 100000 and THREADS with 2)"
+    printf "\nlast line: ratio per %s (METRIC=cpu|wall)\n", (metric == "wall" ? "core, wall clock" : "CPU-second of the timed loop")
     printf "\ncase (b): %s\n", caseb
     printf "soilsweep/LAMMPS ratio: %s\n", last
   }' "$RES"
