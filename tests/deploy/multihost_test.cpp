@@ -178,7 +178,8 @@ TEST_F(MultiHost, CurveSweepAcrossThreeNodesSurvivesLosingOne) {
       [&] {
         held_by_node3.clear();
         int holders = 0;
-        for (const auto& w : status().workers()) {
+        const auto st = status();  // (a range-for over status().workers() would use a dead temporary)
+        for (const auto& w : st.workers()) {
           seen_workers.insert(w.worker_id());
           if (w.worker_id().rfind("node3-", 0) == 0 && w.leases() > 0) {
             ++holders;
