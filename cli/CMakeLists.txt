@@ -16,6 +16,9 @@ add_executable(soilsweep
   cmd_sweep.cpp
   cmd_query.cpp
   cmd_export.cpp
+  cmd_fit.cpp
+  cmd_match.cpp
+  cmd_plot.cpp
 )
 target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep_scheduler
                       CLI11::CLI11 spdlog::spdlog)
@@ -25,6 +28,8 @@ target_link_libraries(soilsweep PRIVATE soilsweep_simconfig soilsweep_dem)
 target_link_libraries(soilsweep PRIVATE soilsweep_curve_keys SQLite::SQLite3)
 # scheduler/worker/submit/status/cancel/sweep/query/export (sweep service).
 target_link_libraries(soilsweep PRIVATE soilsweep_worker soilsweep_db)
+# fit/match/plot (fitting): laws, preprocessing, matching.
+target_link_libraries(soilsweep PRIVATE soilsweep_fitting)
 install(TARGETS soilsweep RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION share/soilsweep/presets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sweeps/ DESTINATION share/soilsweep/sweeps)

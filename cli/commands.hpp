@@ -7,8 +7,11 @@ namespace soilsweep::cli {
 void register_backup(CLI::App& app);
 void register_cancel(CLI::App& app);
 void register_export(CLI::App& app);
+void register_fit(CLI::App& app);
 void register_health(CLI::App& app);
 void register_keygen(CLI::App& app);
+void register_match(CLI::App& app);
+void register_plot(CLI::App& app);
 void register_query(CLI::App& app);
 void register_run(CLI::App& app);
 void register_scheduler(CLI::App& app);

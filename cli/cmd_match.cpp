@@ -1,0 +1,167 @@
+// soilsweep match --db FILE (--k K --n N | --measured CURVE.csv) [--diameter D] [--rule eq6|l2|l2-linear]
+//                 [--top 5] [--zmin Z] [--zmax Z] [--json]
+// Ranks the simulated soils of a database against a given law or a measured curve by the paper's
+// Eq. 6 (integral difference) or by the L2 distance between curves; both scores are always shown.
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+#include "commands.hpp"
+#include "fit_common.hpp"
+#include "soilsweep/db/database.hpp"
+#include "soilsweep/db/results.hpp"
+#include "soilsweep/fitting/bernstein.hpp"
+#include "soilsweep/fitting/match.hpp"
+
+namespace soilsweep::cli {
+namespace {
+
+using fitcmd::Json;
+using fitcmd::kKilo;
+using namespace soilsweep::fitting;
+
+struct MatchArgs {
+  std::string db, measured, rule = "eq6";
+  std::optional<double> k_kn, n, diameter, zmin, zmax;
+  int top = 5;
+  bool json = false, no_curves = false;
+};
+
+struct Target {
+  MatchTarget t;
+  std::string source;
+  double plate_m = 0;  // measured plate used (0 for --k/--n)
+  double z_hi = 0;     // deepest sinkage of the measured curve
+};
+
+Target target_from(const MatchArgs& a) {
+  Target out;
+  if (!a.measured.empty()) {
+    const MeasuredData data = fitcmd::read_curve_file(a.measured);
+    const std::vector<PlateData> plates = prepare_plates(data);
+    // The measured plate closest to --diameter (the largest without it).
+    const PlateData* best = nullptr;
+    for (const auto& p : plates)
+      if (!best || (a.diameter ? std::abs(p.diameter_m - *a.diameter) < std::abs(best->diameter_m - *a.diameter)
+                               : p.diameter_m > best->diameter_m))
+        best = &p;
+    if (!best) throw ExitCode{fail(a.measured + ": no curve in the file")};
+    FitOptions o;
+    o.clusters = fitcmd::clusters_of(*best);
+    const PowerFit f = fit_bernstein(best->pooled.z_m, best->pooled.p_pa, o);
+    if (!f.ok) throw ExitCode{fail(a.measured + ": Bernstein fit failed: " + f.message)};
+    out.t.k = f.k;
+    out.t.n = f.n;
+    out.t.z_m = best->averaged.z_mean_m;
+    out.t.p_pa = best->averaged.p_pa;
+    out.source = a.measured;
+    out.plate_m = best->diameter_m;
+    out.z_hi = f.z_max_m;
+    return out;
+  }
+  if (!a.k_kn || !a.n) throw ExitCode{fail("give either --k and --n, or --measured CURVE.csv")};
+  if (!(*a.k_kn > 0)) throw ExitCode{fail("--k: expected k > 0 in kN/m^(n+2)")};
+  out.t.k = *a.k_kn / kKilo;
+  out.t.n = *a.n;
+  out.source = "--k/--n";
+  return out;
+}
+
+}  // namespace
+
+void register_match(CLI::App& app) {
+  auto a = std::make_shared<MatchArgs>();
+  auto* cmd = app.add_subcommand("match", "Rank simulated soils against a law or a measured curve (Eq. 6 and L2)");
+  cmd->add_option("--db", a->db, "SQLite soil-response database")->required();
+  auto* k = cmd->add_option("--k", a->k_kn, "Target k, kN/m^(n+2)");
+  auto* n = cmd->add_option("--n", a->n, "Target n");
+  auto* m = cmd->add_option("--measured", a->measured, "Measured curve CSV (its Bernstein fit and averaged curve)");
+  k->needs(n);
+  n->needs(k);
+  m->excludes(k)->excludes(n);
+  cmd->add_option("--diameter", a->diameter, "Simulated plate diameter to compare with, m");
+  cmd->add_option("--rule", a->rule, "Ranking rule: eq6 (paper) | l2 (log pressure) | l2-linear")
+      ->check(CLI::IsMember({"eq6", "l2", "l2-log", "l2-linear"}));
+  cmd->add_option("--top", a->top, "How many to list (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--zmin", a->zmin, "Depth range start, m (default 0)");
+  cmd->add_option("--zmax", a->zmax, "Depth range end, m (default: 0.1, or the measured curve's deepest point)");
+  cmd->add_flag("--no-curves", a->no_curves, "Compare fitted laws only (do not read the stored curves)");
+  cmd->add_flag("--json", a->json, "JSON output (schema in docs/fitting.md)");
+  cmd->callback([a] {
+    const Target tg = target_from(*a);
+    MatchOptions o;
+    o.rule = *parse_match_rule(a->rule);
+    o.diameter_m = a->diameter;
+    o.top = a->top;
+    o.z_lo_m = a->zmin.value_or(0.0);
+    o.z_hi_m = a->zmax.value_or(tg.z_hi > 0 ? tg.z_hi : 0.1);
+    o.use_curves = !a->no_curves;
+    std::vector<Candidate> cands;
+    std::vector<db::ResultView> rows;
+    try {
+      auto d = db::Database::open(a->db, {db::OpenMode::ReadOnly});
+      db::ResultFilter f;
+      f.diameter_m = a->diameter;
+      rows = db::query_results(d, f);
+      for (const auto& r : rows) {
+        if (!r.fit_ok) continue;
+        Candidate c{std::to_string(r.job_id), r.job_key, r.diameter_m, r.k_si, r.n, {}, {}};
+        if (o.use_curves)
+          for (const auto& p : db::curve(d, r.job_id)) {
+            c.z_m.push_back(p.sinkage_m);
+            c.p_pa.push_back(p.pressure_pa);
+          }
+        cands.push_back(std::move(c));
+      }
+    } catch (const db::Error& e) {
+      throw ExitCode{fail("--db " + a->db + ": " + e.what())};
+    }
+    const MatchResult res = match(tg.t, cands, o);
+    if (!res.ok) throw ExitCode{fail(res.message)};
+    auto porosity_of = [&](const Candidate& c) -> double {
+      for (const auto& r : rows)
+        if (std::to_string(r.job_id) == c.id) return r.porosity;
+      return NAN;
+    };
+    if (a->json) {
+      Json j;
+      j.begin_object().str("rule", match_rule_name(o.rule)).str("source", tg.source);
+      j.begin_object_key("target");
+      j.num("k_kN_per_m_n2", tg.t.k * kKilo).num("n", tg.t.n);
+      if (tg.plate_m > 0) j.num("measured_plate_diameter_m", tg.plate_m);
+      j.end_object();
+      j.pair("depth_range_m", o.z_lo_m, o.z_hi_m);
+      if (o.diameter_m) j.num("diameter_m", *o.diameter_m);
+      j.num("target_area_kPa_m", res.target_area_pa_m * kKilo).integer("considered", static_cast<long long>(res.considered));
+      j.begin_array("matches");
+      int rank = 0;
+      for (const auto& s : res.ranked) {
+        const Candidate& c = cands[s.index];
+        j.begin_object().integer("rank", ++rank).str("job_id", c.id).str("job", c.label).num("diameter_m", c.diameter_m);
+        j.num("k_kN_per_m_n2", c.k * kKilo).num("n", c.n).num("porosity", porosity_of(c));
+        j.num("eq6_abs_kPa_m", s.eq6_abs_pa_m * kKilo).num("eq6_rel", s.eq6_rel);
+        j.num("l2_log", s.l2_log).num("l2_linear_kPa", s.l2_linear_pa * kKilo);
+        j.pair("shared_range_m", s.shared_lo_m, s.shared_hi_m).boolean("curves_used", s.curves_used).end_object();
+      }
+      j.end_array().end_object();
+      std::printf("%s\n", j.text().c_str());
+      return;
+    }
+    std::printf("target %s: k = %.6g kN/m^(n+2), n = %.4g", tg.source.c_str(), tg.t.k * kKilo, tg.t.n);
+    if (tg.plate_m > 0) std::printf(" (measured plate %.4g m)", tg.plate_m);
+    std::printf("\nrule %s over z = %.4g-%.4g m%s; %zu candidate(s)\n", match_rule_name(o.rule), o.z_lo_m, o.z_hi_m,
+                o.diameter_m ? (", plate " + Json::number(*o.diameter_m) + " m").c_str() : "", res.considered);
+    std::printf("%4s %8s %-28s %8s %12s %7s %9s %9s %8s %11s\n", "rank", "job_id", "job", "diam_m", "k_kN/m^n+2", "n",
+                "porosity", "eq6_rel", "l2_log", "l2_lin_kPa");
+    int rank = 0;
+    for (const auto& s : res.ranked) {
+      const Candidate& c = cands[s.index];
+      std::printf("%4d %8s %-28s %8.4g %12.6g %7.4f %9.4f %9.4f %8.4f %11.4g%s\n", ++rank, c.id.c_str(),
+                  c.label.substr(0, 28).c_str(), c.diameter_m, c.k * kKilo, c.n, porosity_of(c), s.eq6_rel, s.l2_log,
+                  s.l2_linear_pa * kKilo, s.curves_used ? "" : " (laws)");
+    }
+    if (!res.message.empty()) std::printf("%s\n", res.message.c_str());
+  });
+}
+
+}  // namespace soilsweep::cli

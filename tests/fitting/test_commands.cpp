@@ -1,0 +1,250 @@
+// The fit, match and plot commands, run as real processes on the shipped measured data and on a
+// real SQLite database written through db/.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "soilsweep/db/database.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/db/results.hpp"
+#include "soilsweep/fitting/bekker.hpp"
+#include "soilsweep/fitting/match.hpp"
+#include "soilsweep/fitting/preprocess.hpp"
+#include "support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace soilsweep::fitting {
+namespace {
+
+struct Proc {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class FitCommands : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("soilsweep-fit-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Proc run(const std::string& args, const std::string& env = "") {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd = env + " " + SOILSWEEP_BIN + " " + args + " 2>" + err.string();
+    Proc r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+    const int st = pclose(p);
+    r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.err = slurp(err);
+    return r;
+  }
+
+  static std::string data(const std::string& f) {
+    return std::string(SOILSWEEP_SHARED_DIR) + "/data/bevameter-frankiezoo/" + f;
+  }
+
+  fs::path dir_;
+};
+
+// All numbers of a JSON key in order of appearance.
+std::vector<double> numbers_of(const std::string& json, const std::string& key) {
+  std::vector<double> out;
+  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
+  for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
+    out.push_back(std::stod((*it)[1]));
+  return out;
+}
+
+TEST_F(FitCommands, FitBernsteinJsonMatchesTheLibrary) {
+  const Proc r = run("fit " + data("lhs1.csv") + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* key : {"\"fits\": [", "\"plate_diameter_m\"", "\"k_kN_per_m_n2\"", "\"n\"", "\"k_ci95\": [",
+                          "\"n_ci95\": [", "\"r2\"", "\"rmse_kPa\"", "\"points\""})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
+  const auto d = numbers_of(r.out, "plate_diameter_m");
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_DOUBLE_EQ(d[0], 0.04);
+  EXPECT_DOUBLE_EQ(d[1], 0.045);
+  // Same numbers as the library on the same preprocessing.
+  const auto plates = prepare_plates(read_measured_csv(data("lhs1.csv")));
+  const auto n = numbers_of(r.out, "n");
+  const auto k = numbers_of(r.out, "k_kN_per_m_n2");
+  const auto pts = numbers_of(r.out, "points");
+  ASSERT_EQ(n.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    FitOptions o;
+    o.clusters = plates[i].pooled.trial;
+    const PowerFit f = fit_bernstein(plates[i].pooled.z_m, plates[i].pooled.p_pa, o);
+    EXPECT_NEAR(n[i], f.n, 1e-8);
+    EXPECT_NEAR(k[i], f.k * 1e-3, 1e-6 * k[i]);
+    EXPECT_EQ(pts[i], f.points);
+  }
+  const Proc t = run("fit " + data("lhs1.csv") + " --zmax 0.01");
+  ASSERT_EQ(t.rc, 0) << t.err;
+  EXPECT_NE(t.out.find("kN/m^(n+2)"), std::string::npos);
+}
+
+TEST_F(FitCommands, FitBekkerSaysIllPosedOnCloseMeasuredPlates) {
+  const Proc r = run("fit " + data("pond-silt.csv") + " --law bekker --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* key : {"kc_kN_per_m_n1", "kphi_kN_per_m_n2", "\"n\"", "kc_ci95", "kphi_ci95", "n_ci95",
+                          "condition_number", "\"reason\""})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+  EXPECT_NE(r.out.find("\"ill_posed\": true"), std::string::npos) << r.out;
+  const auto cond = numbers_of(r.out, "condition_number");
+  ASSERT_FALSE(cond.empty());
+  EXPECT_NEAR(cond[0], 805.9, 0.1);
+  const Proc text = run("fit " + data("pond-silt.csv") + " --law bekker");
+  ASSERT_EQ(text.rc, 0);
+  EXPECT_NE(text.out.find("ILL-POSED"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("NOT soil properties"), std::string::npos);
+}
+
+TEST_F(FitCommands, FitOtherLawsAndComparison) {
+  for (const char* law : {"offset", "two-segment", "compare"}) {
+    const Proc r = run("fit " + data("lsmk.csv") + " --law " + law + " --json");
+    EXPECT_EQ(r.rc, 0) << law << ": " << r.err;
+    EXPECT_NE(r.out.find("\"aic"), std::string::npos) << law;
+  }
+  const Proc rc = run("fit " + data("lsmk.csv") + " --law reece --c-kpa 1 --gamma-kn-m3 15 --json");
+  EXPECT_EQ(rc.rc, 0) << rc.err;
+  EXPECT_NE(rc.out.find("kphi_prime_ci95"), std::string::npos);
+  const Proc missing = run("fit " + data("lsmk.csv") + " --law reece");
+  EXPECT_NE(missing.rc, 0);
+  EXPECT_NE(missing.err.find("--c-kpa"), std::string::npos);
+}
+
+TEST_F(FitCommands, MalformedCsvNamesFileLineAndExpectation) {
+  const fs::path bad = dir_ / "bad.csv";
+  std::ofstream(bad) << "# provenance\nplate_diameter_m,sinkage_mm,pressure_kPa\n0.04,1.0,2.0\n0.04,1.5,abc\n";
+  const Proc r = run("fit " + bad.string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find(bad.string() + ":4: field 'pressure_kPa': expected a number, found 'abc'"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  std::ofstream(bad) << "sinkage_inch,pressure_kPa\n1,2\n";
+  const Proc u = run("fit " + bad.string());
+  EXPECT_NE(u.err.find(":1: unknown column 'sinkage_inch'"), std::string::npos) << u.err;
+}
+
+// A database written through db/: the published soils at a 0.4 m plate (with the Figure 14
+// simulated soil) and, at 0.2 m, the equal-area wrong-shape pair of docs/fitting.md.
+fs::path make_database(const fs::path& dir) {
+  const fs::path path = dir / "soils.db";
+  auto d = db::Database::open(path.string());
+  std::vector<std::pair<db::NewJob, std::pair<double, double>>> soils;
+  auto add = [&](const std::string& key, double diam, double k, double n) {
+    db::NewJob j;
+    j.job_key = key;
+    j.diameter_m = diam;
+    soils.push_back({j, {k, n}});
+  };
+  int i = 0;
+  for (const auto& s : test::load_soils()) add("pub-" + std::to_string(i++), 0.4, s.kc / 0.2 + s.kphi, s.n);
+  add("fig14-sim", 0.4, 1884e3, 0.67);
+  add("range-min", 0.4, 400e3, 0.45);
+  add("range-max", 0.4, 3400e3, 1.05);
+  const double area = power_law_integral(1986e3, 0.69, 0, 0.1);
+  add("equal-area-n030", 0.2, area * 1.3 / std::pow(0.1, 1.3), 0.30);
+  add("fig14-shape", 0.2, 1884e3, 0.67);
+  std::vector<db::NewJob> jobs;
+  for (const auto& s : soils) jobs.push_back(s.first);
+  db::submit_sweep(d, db::SweepRow{"match-test", "", "", ""}, jobs, 1.0);
+  db::Transaction tx(d);  // one commit (synchronous=FULL makes each autocommit an fsync)
+  for (const auto& [job, law] : soils) {
+    if (!(law.first > 0)) continue;  // Bekker artefacts with k <= 0 at this plate: no result
+    const auto row = db::find_job(d, job.job_key);
+    v1::JobResult r;
+    r.set_job_key(job.job_key);
+    r.set_porosity(0.4);
+    auto* f = r.mutable_fit();
+    f->set_k_si(law.first);
+    f->set_n(law.second);
+    f->set_points(100);
+    f->set_r2(1);
+    for (int p = 1; p <= 100; ++p) {
+      auto* t = r.add_trace();
+      const double z = 0.001 * p;
+      t->set_sinkage_m(z);
+      t->set_pressure_pa(law.first * std::pow(z, law.second));
+    }
+    db::insert_result(d, row->id, 1, "test", r, 2.0);
+  }
+  tx.commit();
+  return path;
+}
+
+TEST_F(FitCommands, MatchOnADatabase) {
+  const fs::path dbp = make_database(dir_);
+  const Proc fig = run("match --db " + dbp.string() + " --k 1986 --n 0.69 --diameter 0.4 --rule eq6 --json");
+  ASSERT_EQ(fig.rc, 0) << fig.err;
+  const std::regex first("\"rank\": 1, \"job_id\": \"[0-9]+\", \"job\": \"([^\"]+)\"");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(fig.out, m, first)) << fig.out;
+  EXPECT_EQ(m[1], "fig14-sim");
+  // Equal areas, different n: Eq. 6 takes the wrong shape, L2 does not.
+  const Proc e6 = run("match --db " + dbp.string() + " --k 1986 --n 0.69 --diameter 0.2 --rule eq6 --json");
+  ASSERT_TRUE(std::regex_search(e6.out, m, first)) << e6.out;
+  EXPECT_EQ(m[1], "equal-area-n030");
+  for (const char* rule : {"l2", "l2-linear"}) {
+    const Proc l2 = run("match --db " + dbp.string() + " --k 1986 --n 0.69 --diameter 0.2 --rule " + rule + " --json");
+    ASSERT_TRUE(std::regex_search(l2.out, m, first)) << l2.out;
+    EXPECT_EQ(m[1], "fig14-shape") << rule;
+    EXPECT_NE(l2.out.find("\"curves_used\": false"), std::string::npos);  // --k/--n has no curve
+  }
+  // A measured target: its fit and averaged curve; table output names both scores.
+  const Proc meas = run("match --db " + dbp.string() + " --measured " + data("pond-silt.csv") + " --rule l2 --top 3");
+  ASSERT_EQ(meas.rc, 0) << meas.err;
+  EXPECT_NE(meas.out.find("eq6_rel"), std::string::npos);
+  EXPECT_NE(meas.out.find("l2_log"), std::string::npos);
+  EXPECT_NE(run("match --db " + (dir_ / "missing.db").string() + " --k 1 --n 1").rc, 0);
+}
+
+TEST_F(FitCommands, PlotWritesAPngOrSaysGnuplotIsMissing) {
+  const fs::path png = dir_ / "lhs1.png";
+  const Proc r = run("plot " + data("lhs1.csv") + " -o " + png.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string bytes = slurp(png);
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  const std::string dat = slurp(dir_ / "lhs1.dat");
+  EXPECT_NE(dat.find("mean of 15 trials"), std::string::npos);
+  EXPECT_NE(slurp(dir_ / "lhs1.gp").find("pressure p [kPa]"), std::string::npos);
+
+  const fs::path png2 = dir_ / "nognuplot.png";
+  const Proc n = run("plot " + data("lhs1.csv") + " -o " + png2.string(), "SOILSWEEP_GNUPLOT=/nonexistent/gnuplot");
+  EXPECT_EQ(n.rc, 2);
+  EXPECT_NE(n.err.find("gnuplot not found"), std::string::npos) << n.err;
+  EXPECT_FALSE(fs::exists(png2));
+  EXPECT_TRUE(fs::exists(dir_ / "nognuplot.dat"));
+
+  const fs::path dbp = make_database(dir_);
+  const Proc j = run("plot --db " + dbp.string() + " --job 1 --job 2 -o " + (dir_ / "jobs.png").string());
+  ASSERT_EQ(j.rc, 0) << j.err;
+  EXPECT_GT(fs::file_size(dir_ / "jobs.png"), 1000u);
+  EXPECT_NE(run("plot --db " + dbp.string() + " --job 99999 -o " + (dir_ / "x.png").string()).rc, 0);
+}
+
+}  // namespace
+}  // namespace soilsweep::fitting
