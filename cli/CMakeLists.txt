@@ -16,6 +16,8 @@ add_executable(soilsweep
   cmd_sweep.cpp
   cmd_query.cpp
   cmd_export.cpp
+  cmd_diagnose.cpp
+  cmd_diagnose_sim.cpp
   cmd_fit.cpp
   cmd_match.cpp
   cmd_plot.cpp
@@ -30,6 +32,8 @@ target_link_libraries(soilsweep PRIVATE soilsweep_curve_keys SQLite::SQLite3)
 target_link_libraries(soilsweep PRIVATE soilsweep_worker soilsweep_db)
 # fit/match/plot (fitting): laws, preprocessing, matching.
 target_link_libraries(soilsweep PRIVATE soilsweep_fitting)
+# diagnose (issue 7): effect detectors, database comparison, extension runs.
+target_link_libraries(soilsweep PRIVATE soilsweep_diagnose soilsweep_worker soilsweep_db)
 install(TARGETS soilsweep RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION share/soilsweep/presets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sweeps/ DESTINATION share/soilsweep/sweeps)

@@ -2,6 +2,10 @@
 // schema (one entry per catalogue effect), the Markdown report, and one-line user errors.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,17 +20,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CmdResult {
   int code = -1;
   std::string out, err;
 };
 
-Run run(const std::string& args) {
+CmdResult run(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("soilsweep-diag-cli-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string err_file = (dir / "stderr.txt").string();
-  const std::string cmd = std::string(SOILSWEEP_BIN) + " " + args + " 2>" + err_file;
-  Run r;
+  const std::string cmd = std::string(SOILSWEEP_BIN) + " diagnose " + args + " 2>" + err_file;
+  CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   char buf[4096];
@@ -61,7 +65,7 @@ TEST(DiagnoseCli, JsonNamesThePlantedOffsetWithItsValue) {
   const Synth s = make_synthetic(o, 42);
   const auto csv = temp_file("offset.csv");
   write_csv(s, csv.string());
-  const Run r = run(csv.string() + " --json");
+  const CmdResult r = run(csv.string() + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   for (const auto& id : fitting::diagnose::effect_ids()) {
     const std::string b = effect_block(r.out, id);
@@ -93,7 +97,7 @@ TEST(DiagnoseCli, ReportAndTextForTwoFiles) {
   const auto fa = temp_file("a.csv"), fb = temp_file("b.csv"), md = temp_file("report.md");
   write_csv(a, fa.string());
   write_csv(b, fb.string());
-  const Run r = run(fa.string() + " " + fb.string() + " --report " + md.string());
+  const CmdResult r = run(fa.string() + " " + fb.string() + " --report " + md.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("layered_bed"), std::string::npos);
   std::ifstream in(md);
@@ -109,7 +113,7 @@ TEST(DiagnoseCli, MalformedFileGivesOneLineWithItsLine) {
     std::ofstream out(csv);
     out << "trial,plate_diameter_m,sinkage_mm,pressure_kPa\nA,0.04,1.0,2.0\nA,0.04,abc,3.0\n";
   }
-  const Run r = run(csv.string());
+  const CmdResult r = run(csv.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("bad.csv"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("3"), std::string::npos) << r.err;
@@ -121,7 +125,7 @@ TEST(DiagnoseCli, ExtendNeedsADatabase) {
   const Synth s = make_synthetic(o, 3);
   const auto csv = temp_file("clean.csv");
   write_csv(s, csv.string());
-  const Run r = run(csv.string() + " --extend local");
+  const CmdResult r = run(csv.string() + " --extend local");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("--db"), std::string::npos) << r.err;
 }
