@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <random>
 #include <string>
 #include <thread>
@@ -101,8 +102,15 @@ void add_floor(World& w) {
   w.add_geometry(g);
 }
 
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct Timing {
-  double rate = 0;  // sphere-steps/s, best of reps
+  double rate = 0;  // sphere-steps/s of wall time, best of reps
+  double cpu_rate = 0;  // sphere-steps per CPU-second of the process (all threads), best of reps
   double contacts_per_sphere = 0, pairs_per_sphere = 0;
   std::int64_t rebuilds = 0;
   std::size_t bytes_sphere = 0, bytes_pair = 0;
@@ -116,9 +124,11 @@ Timing time_world(Build build, int threads, int steps, int reps) {
     w.step(200);  // warm-up
     const std::int64_t rb0 = w.stats().rebuilds;
     const auto t0 = Clock::now();
+    const double c0 = cpu_seconds();
     w.step(steps);
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     const double rate = static_cast<double>(w.num_spheres()) * steps / s;
+    t.cpu_rate = std::max(t.cpu_rate, static_cast<double>(w.num_spheres()) * steps / (cpu_seconds() - c0));
     if (rate > t.rate) {
       t.rate = rate;
       t.contacts_per_sphere = static_cast<double>(w.stats().contacts) * 2.0 / static_cast<double>(w.num_spheres());
@@ -132,10 +142,10 @@ Timing time_world(Build build, int threads, int steps, int reps) {
 }
 
 void report(const char* name, std::size_t spheres, const Timing& t1, const Timing& t2, int steps) {
-  std::printf("%-44s spheres %7zu | 1 thread %.3g | 2 threads %.3g sphere-steps/s | contacts/sphere %.2f | "
-              "list pairs/sphere %.2f (half list) | rebuilds %lld in %d steps | bytes/sphere %zu (2 thr) | "
-              "bytes/pair %zu\n",
-              name, spheres, t1.rate, t2.rate, t1.contacts_per_sphere, t1.pairs_per_sphere,
+  std::printf("%-40s spheres %7zu | wall: 1 thread %.3g, 2 threads %.3g sphere-steps/s | per CPU-second: 1 thread "
+              "%.3g, 2 threads %.3g | contacts/sphere %.2f | list pairs/sphere %.2f (half list) | rebuilds %lld in %d "
+              "steps | bytes/sphere %zu (2 thr) | bytes/pair %zu\n",
+              name, spheres, t1.rate, t2.rate, t1.cpu_rate, t2.cpu_rate, t1.contacts_per_sphere, t1.pairs_per_sphere,
               static_cast<long long>(t1.rebuilds), steps, t2.bytes_sphere, t2.bytes_pair);
   std::fflush(stdout);
 }

@@ -40,7 +40,7 @@ constexpr double kSettledSolidFraction = 0.58;
 // Extra particles inserted so that the settled bed reaches the trim height.
 constexpr double kFillMargin = 1.25;
 // Solid fraction of the random insertion region (random sequential insertion stays well below jamming).
-constexpr double kInsertSolidFraction = 0.22;
+constexpr double kInsertSolidFraction = 0.3;
 
 struct Runner {
   const Config& cfg;
@@ -219,7 +219,7 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
       spdlog::info("layer {}: insertion region raised to {:.3f} m to hold {} particles", li, region_top, count);
     run.set_stage(Stage::Fill);
     const auto tf = Clock::now();
-    const double top = insert_random(w, tmpl, mat, pt.size, count, {0, 0, base}, {Lx, Ly, region_top}, run.rng);
+    const double top = insert_random(w, tmpl, mat, pt.size, count, {0, 0, base}, {Lx, Ly, region_top}, run.rng, 2000);
     res.fill_s += seconds_since(tf);
     spdlog::info("layer {}: {} particles inserted up to {:.3f} m", li, count, top);
     w.sort_spatially();

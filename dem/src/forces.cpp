@@ -32,6 +32,8 @@ void World::pair_forces(int tid) {
   double maxov = 0;
   int maxs = -1;
   std::int64_t ncont = 0;
+  constexpr int kPrefetch = 6;
+  const int np = std::max(1, row_.empty() ? 1 : row_.back());
   const int i0 = row_split_[static_cast<std::size_t>(tid)], i1 = row_split_[static_cast<std::size_t>(tid) + 1];
   for (int i = i0; i < i1; ++i) {
     const SphereState& a = st[i];
@@ -40,6 +42,10 @@ void World::pair_forces(int tid) {
     const int k1 = row_[static_cast<std::size_t>(i) + 1];
     for (int k = row_[static_cast<std::size_t>(i)]; k < k1; ++k) {
       const int j = pj[k];
+      // the neighbour records are gathered at random: fetch a few entries ahead
+      const int jp = pj[std::min(k + kPrefetch, np - 1)];
+      __builtin_prefetch(&st[jp]);
+      __builtin_prefetch(&acc[jp], 1);
       const SphereState& b = st[j];
       double dx = a.x - b.x, dy = a.y - b.y;
       const double dz = a.z - b.z;

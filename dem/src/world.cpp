@@ -269,7 +269,11 @@ void World::sort_spatially() {
   for (std::size_t b = 0; b < nb; ++b) {
     const auto cx = static_cast<std::uint64_t>((X_[b].x - lo.x) / cs), cy = static_cast<std::uint64_t>((X_[b].y - lo.y) / cs),
                cz = static_cast<std::uint64_t>((X_[b].z - lo.z) / cs);
-    key[b] = (cz << 42) | (cy << 21) | cx;
+    // Morton (Z-order) key of the cell: neighbours in all three directions stay close in memory
+    std::uint64_t k = 0;
+    for (int bit = 0; bit < 21; ++bit)
+      k |= (((cx >> bit) & 1u) << (3 * bit)) | (((cy >> bit) & 1u) << (3 * bit + 1)) | (((cz >> bit) & 1u) << (3 * bit + 2));
+    key[b] = k;
   }
   std::vector<int> order(nb);
   std::iota(order.begin(), order.end(), 0);
