@@ -4,3 +4,9 @@ target_link_libraries(dem_bench PRIVATE soilsweep_dem soilsweep_simconfig soilsw
 target_compile_definitions(dem_bench PRIVATE SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
                            SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include(${CMAKE_CURRENT_SOURCE_DIR}/peers.cmake)
+
+# CURVE cost per job's traffic and per connection (deploy issue; bench/multihost_throughput.sh runs the
+# whole service on 3 loopback "nodes").
+add_executable(curve_bench curve_bench.cpp)
+target_link_libraries(curve_bench PRIVATE soilsweep_scheduler soilsweep_curve_keys soilsweep_flags spdlog::spdlog
+                      benchmark::benchmark)
