@@ -4,12 +4,14 @@
 # threads, with the process's peak memory; about 2e7 sphere-steps per run, best of REPS (2).
 # CPU-seconds of the timed loop are reported beside wall time: on a loaded shared machine they are the
 # better measure of the cost (wall time includes the time the process waited for a core).
-# Prints a markdown table and the 1 -> 2 thread efficiency. Environment: BUILD (build-perf), TILES, REPS.
+# Prints a markdown table and the 1 -> 2 thread efficiency. Environment: BUILD (build-perf), TILES, REPS,
+# THREADS ("1 2"), KEEP=1 (append to the earlier results instead of starting afresh).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BUILD=${BUILD:-$ROOT/build-perf}
 TILES=${TILES:-"1 2 5 10"}
 REPS=${REPS:-2}
+THREADS=${THREADS:-"1 2"}
 WORK=$BUILD/scaling
 mkdir -p "$WORK"
 PB=$BUILD/bench/peer_bench
@@ -17,11 +19,11 @@ PB=$BUILD/bench/peer_bench
 BED=$ROOT/../shared/bench-peers/bed_20k.bench.data.gz
 [ -f "$BED" ] || { [ -f "$WORK/bed.data" ] || "$PB" make --out "$WORK/bed.data" --threads 2; BED=$WORK/bed.data; }
 echo "scaling: $(date -u +%FT%TZ), $(nproc) cores, load $(cut -d' ' -f1 /proc/loadavg)"
-: >"$WORK/results.txt"
+[ "${KEEP:-0}" = 1 ] || : >"$WORK/results.txt"
 for rep in $(seq 1 "$REPS"); do
   for k in $TILES; do
     steps=$((1000 / k)); [ "$steps" -lt 100 ] && steps=100
-    for t in 1 2; do
+    for t in $THREADS; do
       line=$(/usr/bin/time -f "maxrss_kb %M" "$PB" run --data "$BED" --tiles "$k" --threads "$t" --warm 50 --steps "$steps" 2>&1 | tr '\n' ' ')
       echo "$line load $(cut -d' ' -f1 /proc/loadavg)" >>"$WORK/results.txt"
     done

@@ -30,7 +30,7 @@ export OUT EXE SCALE
 ' sh || true
 
 # table: deviations from the reference (0.025 m/s, 0.06), cost relative to it, the choice
-cat "$OUT"/run_*.tsv | sort -k3,3n -k1,1n -k2,2n | awk -F'\t' '
+cat "$OUT"/run_*.tsv | grep -E '^[0-9]' | sort -k3,3n -k1,1n -k2,2n | awk -F'\t' '
   $1 == 0.025 && $2 == 0.06 && $3 == 1 { rk = $5; rn = $6; rphi = $10; rcost = $17; rwall = $18 }
   { L[NR] = $0 }
   END {
