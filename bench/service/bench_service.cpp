@@ -39,16 +39,7 @@ v1::SubmitRequest minimal_sweep(const std::string& name, int n) {
   auto* s = r.mutable_sweep();
   s->set_name(name);
   v1::SimSpec b = spec::load_sim_spec("tiny");
-  b.mutable_bed()->set_box_length_x_m(0.08);
-  b.mutable_bed()->set_box_length_y_m(0.08);
-  b.mutable_bed()->set_box_height_m(0.12);
-  b.mutable_bed()->set_fill_height_m(0.08);
-  b.mutable_bed()->set_top_layer_height_m(0.04);
-  b.mutable_bed()->set_precompression_m(0.005);
-  b.mutable_bed()->set_settle_max_time_s(0.02);
-  b.mutable_bevameter()->set_diameter_m(0.04);
-  b.mutable_bevameter()->set_duration_s(0.05);
-  b.mutable_bevameter()->set_setup_time_s(0.1);
+  b.mutable_bevameter()->set_duration_s(0.05);  // the tiny bed, with a very short penetration
   *s->mutable_base() = b;
   for (int i = 0; i < n; ++i) s->add_seeds(static_cast<std::uint64_t>(1000 + i));
   r.set_source_text("bench");
@@ -111,14 +102,14 @@ Run run_service(const std::string& dir, int jobs, int workers) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int jobs = 40, workers = 8;
+  int jobs = 10, workers = 8;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--jobs") jobs = std::atoi(argv[i + 1]);
     if (a == "--workers") workers = std::atoi(argv[i + 1]);
   }
   setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
-  spdlog::set_level(spdlog::level::warn);
+  spdlog::set_level(spdlog::level::err);
   const std::string dir = (std::filesystem::temp_directory_path() / ("soilsweep-bench-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const unsigned cores = std::thread::hardware_concurrency();
@@ -128,7 +119,8 @@ int main(int argc, char** argv) {
   std::printf("overhead: 1 worker, %d minimal DEM jobs in %.3f s: %.2f ms per job, of which engine+fit %.2f ms; "
               "scheduler overhead %.2f ms per job (enqueue -> result stored)\n",
               one.done, one.elapsed_s, per_job * 1e3, one.mean_job_wall_s * 1e3, (per_job - one.mean_job_wall_s) * 1e3);
-  const Run many = run_service(dir, jobs * workers / 2, workers);
+  const Run many = run_service(dir, jobs * 2, workers);
+  std::printf("(%d of %d jobs done in the throughput run; the rest failed in the engine)\n", many.done, jobs * 2);
   std::printf("throughput: %d workers, %d minimal DEM jobs in %.3f s: %.1f jobs/s (mean engine+fit %.2f ms per job, %u cores)\n",
               workers, many.done, many.elapsed_s, many.done / many.elapsed_s, many.mean_job_wall_s * 1e3, cores);
   std::filesystem::remove_all(dir);

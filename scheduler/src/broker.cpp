@@ -163,7 +163,7 @@ void Broker::handle_worker(const std::string& rid, const v1::WorkerMessage& m) {
                      h.engine_version(), cfg_.engine_version);
       }
       spdlog::info("scheduler: worker {} ({} pid {}) {}: {} slot(s) x {} thread(s)", m.worker_id(), w.host, w.pid,
-                   known ? "reconnected" : "joined", w.slots, w.threads);
+                   known ? "announced again" : "joined", w.slots, w.threads);
       break;
     }
     case v1::WorkerMessage::kHeartbeat: {

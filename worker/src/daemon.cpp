@@ -47,6 +47,8 @@ struct Outgoing {
   bool spooled = false;
 };
 
+constexpr int kPollMs = 5;
+
 std::string lease_id(const std::string& key, std::uint64_t token) { return key + "#" + std::to_string(token); }
 
 class Daemon {
@@ -110,7 +112,8 @@ class Daemon {
       }
       zmq::pollitem_t item{sock_->handle(), 0, ZMQ_POLLIN, 0};
       try {
-        zmq::poll(&item, 1, std::chrono::milliseconds(20));
+        // Short, so a finished job's result leaves within a few ms (job threads do not touch the socket).
+        zmq::poll(&item, 1, std::chrono::milliseconds(kPollMs));
       } catch (const zmq::error_t& e) {
         if (e.num() == EINTR) continue;
         throw;
