@@ -159,17 +159,17 @@ struct ClumpState {
 };
 std::vector<ClumpState> prepare_clump_bed(int threads) {
   WorldSettings ws = bench_settings(threads, 0.6, ContactLaw::HertzMindlin);
-  ws.dt = 1e-4;
+  ws.dt = 5e-5;  // 1e-4 overshoots the first impacts of the falling clumps
   World w(ws);
   add_floor(w);
   const int mat = w.add_material(hm_bench());
   const int t = w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
   std::mt19937_64 rng(1);
-  insert_random(w, t, mat, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 6667, {0, 0, 0}, {0.6, 0.6, 0.9}, rng);
+  insert_random(w, t, mat, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 6667, {0, 0, 0}, {0.6, 0.6, 0.6}, rng, 2000);
   w.sort_spatially();
-  for (int k = 0; k < 50; ++k) {
-    w.step(100);
-    if (k % 10 == 9) w.sort_spatially();
+  for (int k = 0; k < 14; ++k) {
+    w.step(500);
+    w.sort_spatially();
   }
   std::vector<ClumpState> out;
   for (std::size_t b = 0; b < w.num_bodies(); ++b) out.push_back({w.position(b), w.orientation(b), w.body_scale(b)});

@@ -76,7 +76,8 @@ int World::add_body(int tmpl, double scale, int material, V3 X, Quat q, V3 V, V3
   btmpl_.push_back(tmpl);
   bmat_.push_back(static_cast<std::uint8_t>(material));
   id_.push_back(next_id_++);
-  F_.push_back({});
+  // a new body is placed clear of all others: its force until the next evaluation is its weight
+  F_.push_back(mass_.back() * s_.gravity);
   T_.push_back({});
   mroll_.push_back(0);
   W_.push_back(omega);
@@ -96,8 +97,9 @@ int World::add_body(int tmpl, double scale, int material, V3 X, Quat q, V3 V, V3
   update_sphere(static_cast<std::size_t>(b));
   for (std::size_t s = static_cast<std::size_t>(sbeg_[static_cast<std::size_t>(b)]); s < st_.size(); ++s)
     xbuild_[s] = {st_[s].x, st_[s].y, st_[s].z};
+  // Forces of the other bodies stay valid (re-evaluating them would advance the contact history
+  // twice in one step); the new body joins the pair list at the next rebuild.
   need_rebuild_ = true;
-  forces_valid_ = false;
   return b;
 }
 
@@ -256,7 +258,8 @@ void World::remove_bodies(const std::vector<char>& remove) {
   st_.resize(ns); xbuild_.resize(ns); sbody_.resize(ns);
   sbeg_ = nsbeg;
   remap_spheres(s_o2n, ns);
-  forces_valid_ = false;
+  // F_ and T_ were compacted with the bodies: the next half kick uses the forces of the last
+  // evaluation (for the remaining bodies, contacts with removed ones included for that half step).
 }
 
 void World::sort_spatially() {

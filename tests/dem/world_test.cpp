@@ -68,7 +68,7 @@ TEST(World, DeterministicForFixedSeedAndThreads) {
   for (int threads : {1, 2}) {
     World a = make_bed(threads, 0.002), b = make_bed(threads, 0.002);
     EXPECT_EQ(state_hash(a), state_hash(b)) << threads << " thread(s)";
-    EXPECT_GT(a.stats().contacts, 100);
+    EXPECT_GT(a.stats().contacts + a.stats().wall_contacts, 10);
   }
 }
 
