@@ -9,6 +9,9 @@
 #include <limits>
 #include <set>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
 #include "common.hpp"
 #include "diagnose_sim.hpp"
 #include "soilsweep/db/database.hpp"
@@ -90,31 +93,40 @@ struct Target {
 Target measured_target(const dg::Diagnosis& d, double diameter) {
   Target t;
   t.diameter_m = diameter;
-  t.lo = 0;
-  t.hi = std::numeric_limits<double>::infinity();
   std::vector<const dg::ShapeFit*> fits;
+  std::vector<double> los, his;
   for (const auto& tr : d.trials) {
     if (std::abs(tr.plate_diameter_m - diameter) > 5e-5) continue;
     const dg::ShapeFit& f = tr.robust.ok ? tr.robust : tr.best;
     if (!f.ok) continue;
     fits.push_back(&f);
-    t.lo = std::max(t.lo, f.z_lo);
-    t.hi = std::min(t.hi, f.z_hi);
+    los.push_back(f.z_lo);
+    his.push_back(f.z_hi);
   }
-  if (fits.empty() || !(t.hi > t.lo)) return t;
+  if (fits.empty()) return t;
+  // The range covered by at least half of the trials (median start to median end); at each depth
+  // the mean over the trials that reach it.
+  std::sort(los.begin(), los.end());
+  std::sort(his.begin(), his.end());
+  t.lo = los[los.size() / 2];
+  t.hi = his[(his.size() - 1) / 2];
+  if (!(t.hi > t.lo && t.lo > 0)) return t;
   const int m = 40;
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (int i = 0; i <= m; ++i) {
     const double z = t.lo * std::pow(t.hi / t.lo, static_cast<double>(i) / m);
     double s = 0;
-    for (const auto* f : fits) s += f->predict_ln(z);
-    const double y = s / static_cast<double>(fits.size());
+    int c = 0;
+    for (const auto* f : fits)
+      if (z >= f->z_lo && z <= f->z_hi) { s += f->predict_ln(z); ++c; }
+    if (c == 0) continue;
+    const double y = s / c;
     t.z.push_back(z);
     t.lp.push_back(y);
     const double x = std::log(z);
     sx += x; sy += y; sxx += x * x; sxy += x * y;
   }
-  const double nn = m + 1.0;
+  const double nn = static_cast<double>(t.z.size());
   t.n = (nn * sxy - sx * sy) / (nn * sxx - sx * sx);
   t.k = std::exp((sy - t.n * sx) / nn);
   return t;
@@ -131,7 +143,7 @@ double rmse_lnp(const Target& t, const Curve& c, double lo, double hi) {
     s += std::pow(t.lp[i] - v, 2);
     ++n;
   }
-  return n >= 3 ? std::sqrt(s / n) : kNaN;
+  return n >= 2 ? std::sqrt(s / n) : kNaN;
 }
 
 double eq6_rel(const Target& t, double k, double n) {
@@ -377,6 +389,8 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     gain.reason = "no detected effect has a simulation extension";
     return;
   }
+  // The engine logs its stages; keep stdout for the report (--json).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("diagnose-extend"));
   worker::DemJobRunner runner;
   const std::string engine = runner.engine_version();
   gain.evaluated = mode == "local";
