@@ -27,6 +27,7 @@ struct FitArgs {
   std::string errors = "absolute";
   std::string robust = "none";
   double threshold_kpa = 0.1;
+  bool keep_zero = false;
   std::optional<double> c_kpa, gamma_kn_m3;
 };
 
@@ -207,12 +208,15 @@ void register_fit(CLI::App& app) {
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cmd->add_option("--threshold-kpa", a->threshold_kpa, "Non-zero pressure threshold for first contact, kPa")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--keep-zero", a->keep_zero,
+                "Keep the file's sinkage zero (already-zeroed curves) instead of re-zeroing at first contact");
   cmd->add_option("--c-kpa", a->c_kpa, "Reece: soil cohesion c, kPa");
   cmd->add_option("--gamma-kn-m3", a->gamma_kn_m3, "Reece: soil unit weight gamma, kN/m^3");
   cmd->callback([a] {
     const MeasuredData data = fitcmd::read_curve_file(a->file);
     PreprocessOptions pre;
     pre.contact_threshold_pa = a->threshold_kpa * 1e3;
+    pre.rezero = !a->keep_zero;
     const std::vector<PlateData> plates = prepare_plates(data, pre);
     FitOptions o;
     o.z_max_m = a->zmax;

@@ -54,14 +54,14 @@ PreparedTrial prepare_trial(const Trial& t, const PreprocessOptions& opt) {
     }
   if (contact == n) return out;
   out.touched = true;
-  const double z0 = t.sinkage_m[contact];
+  const double z0 = opt.rezero ? t.sinkage_m[contact] : 0.0;
   double first_z = NAN;
   for (size_t i = 0; i < contact; ++i)
     if (keep[i]) {
       if (std::isnan(first_z)) first_z = t.sinkage_m[i];
       ++out.before_contact;
     }
-  out.seating_m = std::isnan(first_z) ? 0.0 : z0 - first_z;
+  out.seating_m = std::isnan(first_z) ? 0.0 : t.sinkage_m[contact] - first_z;
   std::vector<double> p_after(t.pressure_pa.begin() + static_cast<long>(contact), t.pressure_pa.begin() + static_cast<long>(n));
   const std::vector<bool> branch = loading_branch(p_after, opt.unload_fraction, opt.contact_threshold_pa);
   for (size_t i = contact; i < n; ++i) {

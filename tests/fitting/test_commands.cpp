@@ -135,6 +135,26 @@ TEST_F(FitCommands, FitOtherLawsAndComparison) {
   EXPECT_NE(missing.err.find("--c-kpa"), std::string::npos);
 }
 
+TEST_F(FitCommands, KeepZeroFitsAnAlreadyZeroedCurveExactly) {
+  const fs::path f = dir_ / "dem.csv";
+  {
+    std::ofstream o(f);
+    o.precision(17);
+    o << "# exported simulated trace, sinkage already from first contact\nsinkage_m,pressure_Pa\n";
+    for (int i = 0; i < 60; ++i) o << 0.001 * i << "," << (i ? 2e6 * std::pow(0.001 * i, 0.8) : 0.0) << "\n";
+  }
+  const Proc kept = run("fit " + f.string() + " --keep-zero --json");
+  ASSERT_EQ(kept.rc, 0) << kept.err;
+  const auto n = numbers_of(kept.out, "n");
+  ASSERT_EQ(n.size(), 1u);
+  EXPECT_NEAR(n[0], 0.8, 1e-6);
+  EXPECT_NEAR(numbers_of(kept.out, "k_kN_per_m_n2").at(0), 2000, 1e-3);
+  // The paper's re-zeroing at the first sample above the threshold shifts this curve by one
+  // sample (1 mm) and so changes n: the option matters.
+  const Proc rez = run("fit " + f.string() + " --json");
+  EXPECT_GT(std::abs(numbers_of(rez.out, "n").at(0) - 0.8), 0.01);
+}
+
 TEST_F(FitCommands, MalformedCsvNamesFileLineAndExpectation) {
   const fs::path bad = dir_ / "bad.csv";
   std::ofstream(bad) << "# provenance\nplate_diameter_m,sinkage_mm,pressure_kPa\n0.04,1.0,2.0\n0.04,1.5,abc\n";

@@ -83,6 +83,12 @@ TEST(Preprocess, SpikesContactUnloadingAndAveraging) {
   ASSERT_EQ(pt.z_m.size(), 8u);  // 14 - 2 before contact - 1 spike - 3 unloading
   EXPECT_DOUBLE_EQ(pt.z_m[0], 0.0);
   EXPECT_EQ(pt.line[0], 4);
+  PreprocessOptions keep;
+  keep.rezero = false;
+  const PreparedTrial kept = prepare_trial(t, keep);
+  ASSERT_EQ(kept.z_m.size(), 8u);
+  EXPECT_DOUBLE_EQ(kept.z_m[0], 1.0e-3);
+  EXPECT_NEAR(kept.seating_m, 1.0e-3, 1e-12);
   // Two copies of the trial, one with 20% more sinkage: mean and spread per pressure level.
   PreparedTrial b = pt;
   for (double& z : b.z_m) z *= 1.2;

@@ -23,6 +23,9 @@ struct PreprocessOptions {
   // Unloading: a point whose pressure is below the running maximum by more than this fraction
   // of that maximum (plus the contact threshold) is on an unloading or reloading branch.
   double unload_fraction = 0.02;
+  // Re-zero the sinkage at first contact (paper section 6). false: keep the file's sinkage (for
+  // curves already zeroed, e.g. exported simulated traces) and only drop the pre-contact points.
+  bool rezero = true;
 };
 
 // Indices of spikes in `z` (Hampel rule with a fixed threshold, see PreprocessOptions).
