@@ -4,7 +4,8 @@
 //     (time from submit to the last result stored) / N - mean engine+fit wall time per job: the lease
 //     commit, Assign, result transfer, result commit, Ack and the next lease.
 //  2. Throughput: W worker daemons (own DEALER sockets on loopback) on 8 x N jobs: jobs/s sustained.
-// The jobs are real: the tiny preset with a small box and a very short settle and penetration.
+// The jobs are real: the tiny preset with a very short penetration (0.05 s).
+// 0. The state machine + SQLite alone (no sockets, no engine): the ceiling of one scheduler.
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -20,6 +21,7 @@
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/scheduler/broker.hpp"
 #include "soilsweep/scheduler/client.hpp"
+#include "soilsweep/scheduler/job_book.hpp"
 #include "soilsweep/spec/spec.hpp"
 #include "soilsweep/worker/daemon.hpp"
 #include "soilsweep/worker/dem_job.hpp"
@@ -44,6 +46,37 @@ v1::SubmitRequest minimal_sweep(const std::string& name, int n) {
   for (int i = 0; i < n; ++i) s->add_seeds(static_cast<std::uint64_t>(1000 + i));
   r.set_source_text("bench");
   return r;
+}
+
+// The scheduler's own cost per job, without sockets or the engine: lease (one commit) + result with a
+// 40-point curve (one commit), through the job state machine on a real SQLite file (synchronous=FULL).
+// This bounds the jobs/s one scheduler sustains, whatever the workers.
+double book_cost_per_job_s(const std::string& dir, int n) {
+  scheduler::Config cfg;
+  cfg.engine_version = "bench";
+  scheduler::SystemClock clock;
+  const std::string path = dir + "/book.db";
+  std::filesystem::remove(path);
+  auto d = db::Database::open(path);
+  scheduler::JobBook book(d, cfg, clock);
+  book.submit(minimal_sweep("book", n));
+  const double t0 = mono_s();
+  std::string why;
+  int k = 0;
+  while (auto a = book.lease("w")) {
+    v1::WorkerResult w;
+    w.set_job_key(a->job().job_key());
+    w.set_lease_token(a->lease_token());
+    auto* r = w.mutable_result();
+    r->set_job_key(a->job().job_key());
+    for (int i = 0; i < 40; ++i) r->add_trace()->set_pressure_pa(i);
+    r->mutable_fit()->set_k_si(1e5);
+    r->mutable_fit()->set_n(1);
+    r->mutable_fit()->set_points(40);
+    book.on_result("w", w, why);
+    ++k;
+  }
+  return (mono_s() - t0) / std::max(1, k);
 }
 
 struct Run {
@@ -114,13 +147,16 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   const unsigned cores = std::thread::hardware_concurrency();
 
+  const double book = book_cost_per_job_s(dir, 200);
+  std::printf("state machine + SQLite: %.2f ms per job (lease commit + result commit), i.e. at most %.0f jobs/s per scheduler\n",
+              book * 1e3, 1 / book);
   const Run one = run_service(dir, jobs, 1);
   const double per_job = one.elapsed_s / one.done;
   std::printf("overhead: 1 worker, %d minimal DEM jobs in %.3f s: %.2f ms per job, of which engine+fit %.2f ms; "
               "scheduler overhead %.2f ms per job (enqueue -> result stored)\n",
               one.done, one.elapsed_s, per_job * 1e3, one.mean_job_wall_s * 1e3, (per_job - one.mean_job_wall_s) * 1e3);
   const Run many = run_service(dir, jobs * 2, workers);
-  std::printf("(%d of %d jobs done in the throughput run; the rest failed in the engine)\n", many.done, jobs * 2);
+  if (many.done != jobs * 2) std::printf("(%d of %d jobs done in the throughput run; the rest failed in the engine)\n", many.done, jobs * 2);
   std::printf("throughput: %d workers, %d minimal DEM jobs in %.3f s: %.1f jobs/s (mean engine+fit %.2f ms per job, %u cores)\n",
               workers, many.done, many.elapsed_s, many.done / many.elapsed_s, many.mean_job_wall_s * 1e3, cores);
   std::filesystem::remove_all(dir);
