@@ -45,7 +45,7 @@ DataBed read_lammps_data(const std::string& path) {
       else if (std::strstr(line, "xlo xhi") && std::sscanf(line, "%lf %lf", &a, &b) == 2) bed.lo.x = a, bed.hi.x = b;
       else if (std::strstr(line, "ylo yhi") && std::sscanf(line, "%lf %lf", &a, &b) == 2) bed.lo.y = a, bed.hi.y = b;
       else if (std::strstr(line, "zlo zhi") && std::sscanf(line, "%lf %lf", &a, &b) == 2) bed.lo.z = a, bed.hi.z = b;
-      else if (std::strstr(line, " atoms") && lineno < 20) std::sscanf(line, "%ld", &declared);
+      else if (lineno > 1 && std::strstr(line, " atoms") && lineno < 20) std::sscanf(line, "%ld", &declared);
       continue;
     }
     const char* p = line;
