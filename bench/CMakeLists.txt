@@ -1,7 +1,7 @@
 # soilsweep bench module (see docs/DESIGN.md): DEM throughput benchmark (bench/README.md).
 add_executable(dem_bench dem_bench.cpp)
 target_link_libraries(dem_bench PRIVATE soilsweep_dem soilsweep_simconfig soilsweep_spec soilsweep_flags spdlog::spdlog)
-target_compile_definitions(dem_bench PRIVATE SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+target_compile_definitions(dem_bench PRIVATE SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/data/shared"
                            SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include(${CMAKE_CURRENT_SOURCE_DIR}/peers.cmake)
 

@@ -20,7 +20,7 @@ mkdir -p "$WORK"
 command -v valgrind >/dev/null || { echo "callgrind-guard: valgrind not installed (apt-get install valgrind)" >&2; exit 2; }
 [ -f "$BUILD/CMakeCache.txt" ] || cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j2 --target peer_bench >/dev/null
-BED=$ROOT/../shared/bench-peers/bed_20k.bench.data.gz
+BED=$ROOT/data/shared/bench-peers/bed_20k.bench.data.gz
 [ -f "$BED" ] || { [ -f "$WORK/bed.data" ] || "$BUILD/bench/peer_bench" make --out "$WORK/bed.data" --threads 2; BED=$WORK/bed.data; }
 OMP_NUM_THREADS=1 valgrind --tool=callgrind --callgrind-out-file="$WORK/callgrind.out" \
   "$BUILD/bench/peer_bench" run --data "$BED" --threads 1 --warm "$WARM" --steps "$STEPS" >"$WORK/run.txt" 2>"$WORK/valgrind.log"

@@ -17,7 +17,7 @@
 # Environment: BUILD (soilsweep build dir, default build-peers), WORK (scratch, default BUILD/peers-work),
 # TABLE_ONLY=1 (no runs: the table of WORK/results.tsv), REPS (3), STEPS (2000; 100k runs use STEPS/2), WARM (200), SIZES ("20000 100000"), THREADS ("1 2"),
 # BED=shared|make (make: soilsweep fills and settles its own 20k bed; default shared when
-# ../shared/bench-peers/bed_20k.bench.data.gz exists), LAMMPS_MODELS ("hertz hm": gran/hertz/history and
+# data/shared/bench-peers/bed_20k.bench.data.gz exists), LAMMPS_MODELS ("hertz hm": gran/hertz/history and
 # granular hertz/material+mindlin+tsuji), NO_INSTALL=1 (do not apt-get).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -29,7 +29,7 @@ WARM=${WARM:-200}
 SIZES=${SIZES:-"20000 100000"}
 THREADS=${THREADS:-"1 2"}
 LAMMPS_MODELS=${LAMMPS_MODELS:-"hertz hm"}
-SHARED_BED=$ROOT/../shared/bench-peers/bed_20k.bench.data.gz
+SHARED_BED=$ROOT/data/shared/bench-peers/bed_20k.bench.data.gz
 BED=${BED:-$([ -f "$SHARED_BED" ] && echo shared || echo make)}
 DECKS=$ROOT/bench/peers
 mkdir -p "$WORK" "$DECKS"

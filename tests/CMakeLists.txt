@@ -4,7 +4,7 @@ include(GoogleTest)
 set(SOILSWEEP_TEST_DEFS
   SOILSWEEP_BIN="$<TARGET_FILE:soilsweep>"
   SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/data/shared")
 add_subdirectory(spec)
 add_subdirectory(dem)
 add_subdirectory(fitting)

@@ -16,7 +16,7 @@ WORK=$BUILD/scaling
 mkdir -p "$WORK"
 PB=$BUILD/bench/peer_bench
 [ -x "$PB" ] || cmake --build "$BUILD" -j2 --target peer_bench >/dev/null
-BED=$ROOT/../shared/bench-peers/bed_20k.bench.data.gz
+BED=$ROOT/data/shared/bench-peers/bed_20k.bench.data.gz
 [ -f "$BED" ] || { [ -f "$WORK/bed.data" ] || "$PB" make --out "$WORK/bed.data" --threads 2; BED=$WORK/bed.data; }
 echo "scaling: $(date -u +%FT%TZ), $(nproc) cores, load $(cut -d' ' -f1 /proc/loadavg)"
 [ "${KEEP:-0}" = 1 ] || : >"$WORK/results.txt"
