@@ -5,8 +5,8 @@
 #
 # The scheduler binds 127.0.0.2; nodes 1..3 connect from 127.0.0.3..5 (Linux routes 127/8 to lo).
 # Jobs are real DEM jobs of the `tiny` preset shrunk to ~0.2 s of CPU (18 particles, a short settle
-# and penetration; the plate does touch the bed, so the fit succeeds): the service runs them like any other job. For each mode the script
-# submits a fresh sweep of JOBS distinct jobs to a fresh database and reports
+# and penetration at the preset's plate speed, so the plate touches the bed and jobs do not blow up);
+# the service runs them like any other job. For each mode the script submits a fresh sweep of JOBS distinct jobs to a fresh database and reports
 #   jobs/s       = JOBS / (time from submit to the sweep's `done`)
 #   per job      = wall time x workers / JOBS - the mean DEM wall time the workers report
 #                  (scheduler + protocol + fit + SQLite overhead per job, per worker slot)
@@ -33,7 +33,7 @@ base_preset: "tiny"
 base {{
   bed {{ box_length_x_m: 0.1 box_length_y_m: 0.1 box_height_m: 0.12 top_layer_height_m: 0.05
         fill_height_m: 0.12 settle_max_time_s: 0.1 precompression_m: 0.005 }}
-  bevameter {{ diameter_m: 0.04 duration_s: 0.15 setup_time_s: 0.1 save_interval_s: 0.005 speed_m_s: 0.2 }}
+  bevameter {{ diameter_m: 0.04 duration_s: 0.2 setup_time_s: 0.1 save_interval_s: 0.005 }}
 }}
 axes {{ path: "material.static_friction" values: [{vals}] }}''')
 EOF
