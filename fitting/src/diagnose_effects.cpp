@@ -192,7 +192,8 @@ Effect detect_plate_size(Diagnosis& d, const Options& opt) {
     sse_r += std::pow(k[j] - (ree.c0 + ree.c1 * r[j]) / std::pow(r[j], ns), 2);
   }
   const int T = static_cast<int>(y.size());
-  const double d_aic = aic_from_sse(sse_b, T, 2) - aic_from_sse(sse_r, T, 2);
+  // With two plate sizes both laws pass through the two plate means: no comparison.
+  const double d_aic = sizes.size() >= 3 ? aic_from_sse(sse_b, T, 2) - aic_from_sse(sse_r, T, 2) : kNaN;
   const Estimate kc = interval("bekker_kc_kN_per_m_n1", bek.c1 / 1e3, bek.se1 / 1e3, tq);
   const Estimate kphi = interval("bekker_kphi_kN_per_m_n2", bek.c0 / 1e3, bek.se0 / 1e3, tq);
   const bool ill = !testable || cond > 100 || !(kc.lo > 0) || !(kphi.lo > 0);
