@@ -6,7 +6,7 @@ gives p <= 0 on a plate are reported and left out (they cannot describe a soil).
 import csv, math, os, sys
 
 here = os.path.dirname(os.path.abspath(__file__))
-src = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "..", "shared", "data", "paper-cdt.csv")
+src = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "data", "shared", "data", "paper-cdt.csv")
 rows = [r for r in csv.DictReader(l for l in open(src) if not l.startswith("#")) if r["kind"] == "table2"]
 for r in rows:
     n, kc, kphi = float(r["n"]), float(r["kc_kN_per_m_n1"]) * 1e3, float(r["kphi_kN_per_m_n2"]) * 1e3
