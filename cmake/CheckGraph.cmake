@@ -38,6 +38,7 @@ endfunction()
 
 soilsweep_forbid(soilsweep_dem "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db")
 soilsweep_forbid(soilsweep_fitting "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
+soilsweep_forbid(soilsweep_diagnose "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
 soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem")
 soilsweep_forbid(soilsweep_scheduler "soilsweep_dem" "soilsweep_worker")
 soilsweep_forbid(soilsweep_worker "SQLite" "sqlite" "soilsweep_db")
