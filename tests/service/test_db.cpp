@@ -65,11 +65,9 @@ TEST(Database, SubmitIsOneTransaction) {
   TempDir dir("db");
   auto d = db::Database::open(dir / "a.db");
   db::SweepRow sw{"s", "text", "s.textproto", "resolved"};
-  std::vector<db::NewJob> jobs(3);
-  for (int i = 0; i < 3; ++i) {
-    jobs[static_cast<size_t>(i)].job_key = "k" + std::to_string(i);
-    jobs[static_cast<size_t>(i)].spec_text = "x";
-    jobs[static_cast<size_t>(i)].engine_version = "e";
+  std::vector<db::NewJob> jobs;
+  for (const char* key : {"k0", "k1", "k2"}) {
+    jobs.push_back(db::NewJob{std::string(key), 0, 0, 0, 0, 0, std::string(1, 'x'), std::string(1, 'e'), {}});
   }
   jobs[2].job_key = "k0";  // shared key inside one sweep: one job, linked once
   const auto c = db::submit_sweep(d, sw, jobs, 1.0);
