@@ -192,7 +192,7 @@ done
 echo "  soilsweep: $("$PB" run --data "$WORK/bed_20k.data" --threads 1 --warm 0 --steps 1 | grep -o 'contacts_per_sphere [0-9.]*\|bytes_per_sphere [0-9]*\|bytes_per_pair [0-9]*' | tr '\n' ' ')(bytes: 1 thread)"
 
 # --- 6. the table --------------------------------------------------------------------------------------
-LIGGGHTS_STYLES=$(liggghts -h 2>/dev/null || true)
+LIGGGHTS_STYLES=$(cd "$WORK" && liggghts -log none -h 2>/dev/null || true)
 if grep -qw edinburgh <<<"$LIGGGHTS_STYLES" && grep -qw multisphere <<<"$LIGGGHTS_STYLES"; then
   CASEB="the Debian LIGGGHTS 3.8.0 build has model edinburgh and fix multisphere; see bench/README.md (Peers) for the case (b) status"
 else
