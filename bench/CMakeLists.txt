@@ -10,3 +10,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/peers.cmake)
 add_executable(curve_bench curve_bench.cpp)
 target_link_libraries(curve_bench PRIVATE soilsweep_scheduler soilsweep_curve_keys soilsweep_flags spdlog::spdlog
                       benchmark::benchmark)
+
+# Service: scheduler overhead per job and jobs/s with 8 workers (bench/service/).
+add_subdirectory(service)
