@@ -67,7 +67,9 @@ TEST(Database, SubmitIsOneTransaction) {
   db::SweepRow sw{"s", "text", "s.textproto", "resolved"};
   std::vector<db::NewJob> jobs;
   for (const char* key : {"k0", "k1", "k2"}) {
-    jobs.push_back(db::NewJob{std::string(key), 0, 0, 0, 0, 0, std::string(1, 'x'), std::string(1, 'e'), {}});
+    // Spec text and error are short constant strings (GCC 12 warns falsely on std::string(1, c) + inlining).
+    static const std::string kSpec = "x", kErr = "e";
+    jobs.push_back(db::NewJob{std::string(key), 0, 0, 0, 0, 0, kSpec, kErr, {}});
   }
   jobs[2].job_key = "k0";  // shared key inside one sweep: one job, linked once
   const auto c = db::submit_sweep(d, sw, jobs, 1.0);

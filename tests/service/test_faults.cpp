@@ -129,8 +129,11 @@ TEST(Faults, B_KillNineOfTheSchedulerMidSweepThenRestart) {
     EXPECT_EQ(j.attempts, it->second.attempts) << "finished job re-run: " << j.job_key;
     EXPECT_EQ(j.lease_token, it->second.lease_token);
   }
-  for (const auto& r : c.results("b"))
-    if (stored_at.count(r.job_key)) EXPECT_EQ(r.stored_at, stored_at[r.job_key]);
+  for (const auto& r : c.results("b")) {
+    if (stored_at.count(r.job_key)) {
+      EXPECT_EQ(r.stored_at, stored_at[r.job_key]);
+    }
+  }
   EXPECT_NE(read_file(c.dir / "scheduler1.err").find("leased from before"), std::string::npos);
 }
 
