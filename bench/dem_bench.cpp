@@ -160,6 +160,7 @@ struct ClumpState {
 std::vector<ClumpState> prepare_clump_bed(int threads) {
   WorldSettings ws = bench_settings(threads, 0.6, ContactLaw::HertzMindlin);
   ws.dt = 5e-5;  // 1e-4 overshoots the first impacts of the falling clumps
+  ws.max_overlap_fraction = 5;  // preparation only: a few hard first impacts are harmless here
   World w(ws);
   add_floor(w);
   const int mat = w.add_material(hm_bench());
