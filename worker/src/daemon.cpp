@@ -82,6 +82,10 @@ class Daemon {
           send_hello();
         } else if (!terminating_) {
           terminating_ = true;
+          // Tell the scheduler first that this worker takes no more work (frames on one connection
+          // arrive in order): otherwise it may lease the slot a hand-back frees to a worker that is
+          // leaving, and that job would wait out the lease grace.
+          send_hello();
           hand_back_all("worker stopping (SIGTERM)");
         }
       }
