@@ -42,22 +42,7 @@ class Json {
     std::snprintf(b, sizeof b, "%.10g", v);
     return b;
   }
-  static std::string quote(const std::string& v) {
-    std::string o = "\"";
-    for (char c : v) {
-      if (c == '"' || c == '\\') {
-        o += '\\';
-        o += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char b[8];
-        std::snprintf(b, sizeof b, "\\u%04x", c);
-        o += b;
-      } else {
-        o += c;
-      }
-    }
-    return o + "\"";
-  }
+  static std::string quote(const std::string& v) { return json_quote(v); }
 
  private:
   void sep() {

@@ -120,26 +120,7 @@ inline std::string json_num(double v) {
   return b;
 }
 
-inline std::string json_str(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          o += b;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o + "\"";
-}
+inline std::string json_str(const std::string& s) { return json_quote(s); }
 
 // "[#########.........]  45%" of width `w`.
 inline std::string progress_bar(double fraction, int w = 30) {
