@@ -1,6 +1,8 @@
 // Synthetic measured data with one planted effect (see synth.hpp).
 #include "synth.hpp"
 
+#include "../fitting/support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -12,44 +14,11 @@
 namespace soilsweep::diagnose_test {
 namespace {
 
-struct SoilRow {
-  std::string name, source;
-  double n = 0, kc = 0, kphi = 0;  // SI
-};
+using SoilRow = fitting::test::Soil;
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool q = false;
-  for (char ch : line) {
-    if (ch == '"') q = !q;
-    else if (ch == ',' && !q) { out.push_back(cur); cur.clear(); }
-    else cur += ch;
-  }
-  out.push_back(cur);
-  return out;
-}
-
+// The published soils of soils.csv (one reader for the fitting and diagnose tests).
 const std::vector<SoilRow>& soils() {
-  static const std::vector<SoilRow> rows = [] {
-    std::ifstream in(std::string(SOILSWEEP_SHARED_DIR) + "/data/soils.csv");
-    if (!in) throw std::runtime_error("cannot open shared/data/soils.csv");
-    std::string line;
-    std::getline(in, line);
-    std::vector<SoilRow> v;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      const auto f = split_csv(line);
-      SoilRow s;
-      s.name = f.at(0);
-      s.n = std::stod(f.at(1));
-      s.kc = std::stod(f.at(2)) * 1e3;
-      s.kphi = std::stod(f.at(3)) * 1e3;
-      s.source = f.size() > 9 ? f[9] : "";
-      v.push_back(s);
-    }
-    return v;
-  }();
+  static const std::vector<SoilRow> rows = fitting::test::load_soils();
   return rows;
 }
 

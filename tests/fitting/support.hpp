@@ -14,6 +14,7 @@ struct Soil {
   std::string name;
   double n = 0, kc = 0, kphi = 0;  // SI: kc N/m^(n+1), kphi N/m^(n+2)
   double c_pa = NAN, phi_deg = NAN, K_m = NAN;
+  std::string source;  // the row's provenance text (some rows carry extra fitted values, e.g. k0, Au)
 };
 
 inline std::vector<std::string> split_csv(const std::string& line) {
@@ -48,6 +49,7 @@ inline std::vector<Soil> load_soils() {
     s.c_pa = num_or_nan(f.at(4)) * 1e3;
     s.phi_deg = num_or_nan(f.at(5));
     s.K_m = num_or_nan(f.at(6));
+    s.source = f.size() > 9 ? f[9] : "";
     soils.push_back(s);
   }
   return soils;
