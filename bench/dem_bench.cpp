@@ -7,8 +7,9 @@
 //     --big: the 100,000-sphere bed (the tile repeated 5 times along x).
 // (b) --clumps: a dense bed of triple-sphere clumps (20,000 spheres) with EEPA, paper parameters,
 //     pull-off -60 N (bed prepared by settling with Hertz-Mindlin, then switched to EEPA).
-// --coarse: wall time of one full `coarse` preset run (2 threads).
+// --coarse: wall time of one full `coarse` preset run (--run-threads T, default 2).
 // --paper-window S: starts the `paper` preset, measures S seconds of wall time, extrapolates.
+// --skip-a: do not time (a) (with --clumps the (b)/(a) ratio is then not printed).
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
@@ -150,28 +151,43 @@ void report(const char* name, std::size_t spheres, const Timing& t1, const Timin
   std::fflush(stdout);
 }
 
-// Settles ~20,000 spheres worth of triple clumps in the periodic 0.6 x 0.6 m box with
-// Hertz-Mindlin (prep only), returning centres and orientations.
+// Settles ~20,000 spheres worth of triple clumps in the periodic 0.6 x 0.6 m box with the contact
+// law that is then timed (as the bevameter presets do: EEPA from the first contact, so that the
+// pull-off bonds form while the clumps land), at the paper's time step 3.5e-5 s, until the mean
+// kinetic energy per clump is below 1e-5 J after the free-fall time (at most 1.5 s), and returns
+// centres and orientations (the overlap guard is relaxed during the fall only). Switching a Hertz-settled bed to EEPA instead makes every existing
+// contact snap in at once (f0 = -60 N on a 0.03 kg clump is ~2000 m/s^2) and trips the guard.
 struct ClumpState {
   V3 X;
   Quat q;
   double s;
 };
-std::vector<ClumpState> prepare_clump_bed(int threads) {
-  WorldSettings ws = bench_settings(threads, 0.6, ContactLaw::HertzMindlin);
-  ws.dt = 5e-5;  // 1e-4 overshoots the first impacts of the falling clumps
-  ws.max_overlap_fraction = 5;  // preparation only: a few hard first impacts are harmless here
+std::vector<ClumpState> prepare_clump_bed(int threads, ContactLaw law) {
+  WorldSettings ws = bench_settings(threads, 0.6, law);
+  // preparation only: clumps falling 0.6 m hit at ~3.4 m/s and a few first impacts overshoot r;
+  // the timed runs that start from this bed use the paper guard (0.9 r) again
+  ws.max_overlap_fraction = 5;
   World w(ws);
   add_floor(w);
-  const int mat = w.add_material(hm_bench());
+  const int mat = w.add_material(law == ContactLaw::Eepa ? eepa_paper() : hm_bench());
   const int t = w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
   std::mt19937_64 rng(1);
   insert_random(w, t, mat, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 6667, {0, 0, 0}, {0.6, 0.6, 0.6}, rng, 2000);
   w.sort_spatially();
-  for (int k = 0; k < 14; ++k) {
-    w.step(500);
+  const auto t0 = Clock::now();
+  double ke = 0;
+  while (w.time() < 1.5) {
+    w.step(1000);
     w.sort_spatially();
+    ke = w.kinetic_energy() / static_cast<double>(w.num_bodies());
+    if (w.time() > 0.5 && ke < 1e-5) break;
   }
+  std::printf("clump bed prepared (%s): %zu clumps, %.3f s simulated in %.0f s wall, mean KE %.3g J per clump, "
+              "%.2f contacts/sphere\n",
+              law == ContactLaw::Eepa ? "EEPA f0 = -60 N" : "Hertz-Mindlin", w.num_bodies(), w.time(),
+              std::chrono::duration<double>(Clock::now() - t0).count(), ke,
+              2.0 * static_cast<double>(w.stats().contacts) / static_cast<double>(w.num_spheres()));
+  std::fflush(stdout);
   std::vector<ClumpState> out;
   for (std::size_t b = 0; b < w.num_bodies(); ++b) out.push_back({w.position(b), w.orientation(b), w.body_scale(b)});
   return out;
@@ -183,8 +199,9 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::warn);
   std::string data = SOILSWEEP_SHARED_DIR "/bench-peers/bed_20k.bench.data.gz";
   int steps = 2000, reps = 3;
-  bool big = false, clumps = false, coarse = false;
+  bool big = false, clumps = false, coarse = false, skip_a = false;
   double paper_window = 0;
+  int run_threads = 2;  // threads of the --coarse and --paper-window runs
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--data" && i + 1 < argc) data = argv[++i];
@@ -193,6 +210,8 @@ int main(int argc, char** argv) {
     else if (a == "--big") big = true;
     else if (a == "--clumps") clumps = true;
     else if (a == "--coarse") coarse = true;
+    else if (a == "--run-threads" && i + 1 < argc) run_threads = std::atoi(argv[++i]);
+    else if (a == "--skip-a") skip_a = true;
     else if (a == "--paper-window" && i + 1 < argc) paper_window = std::atof(argv[++i]);
     else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return 2; }
   }
@@ -212,17 +231,18 @@ int main(int argc, char** argv) {
       return w;
     };
   };
-  {
-    const Timing t1 = time_world(build_spheres(1), 1, steps, reps), t2 = time_world(build_spheres(1), 2, steps, reps);
-    report("(a) Hertz-Mindlin spheres, peer bed", bed.size(), t1, t2, steps);
+  Timing a1;
+  if (!skip_a) {
+    a1 = time_world(build_spheres(1), 1, steps, reps);
+    const Timing t2 = time_world(build_spheres(1), 2, steps, reps);
+    report("(a) Hertz-Mindlin spheres, peer bed", bed.size(), a1, t2, steps);
   }
   if (big) {
     const Timing t1 = time_world(build_spheres(5), 1, steps / 2, reps), t2 = time_world(build_spheres(5), 2, steps / 2, reps);
     report("(a) Hertz-Mindlin spheres, 5 tiles", bed.size() * 5, t1, t2, steps / 2);
   }
   if (clumps) {
-    const auto prep = prepare_clump_bed(2);
-    auto build = [&prep](ContactLaw law) {
+    auto build = [](const std::vector<ClumpState>& prep, ContactLaw law) {
       return [&prep, law](int threads) {
         World w(bench_settings(threads, 0.6, law));
         add_floor(w);
@@ -233,11 +253,18 @@ int main(int argc, char** argv) {
         return w;
       };
     };
-    const Timing h1 = time_world(build(ContactLaw::HertzMindlin), 1, steps, reps),
-                 h2 = time_world(build(ContactLaw::HertzMindlin), 2, steps, reps);
-    report("(b0) Hertz-Mindlin triple clumps", prep.size() * 3, h1, h2, steps);
-    const Timing e1 = time_world(build(ContactLaw::Eepa), 1, steps, reps), e2 = time_world(build(ContactLaw::Eepa), 2, steps, reps);
-    report("(b) EEPA triple clumps, f0 = -60 N", prep.size() * 3, e1, e2, steps);
+    // The restart from positions only (velocities and contact history zero) costs the EEPA bed a
+    // short re-bonding transient; the 200 warm-up steps of time_world absorb it.
+    const auto hprep = prepare_clump_bed(2, ContactLaw::HertzMindlin);
+    const Timing h1 = time_world(build(hprep, ContactLaw::HertzMindlin), 1, steps, reps),
+                 h2 = time_world(build(hprep, ContactLaw::HertzMindlin), 2, steps, reps);
+    report("(b0) Hertz-Mindlin triple clumps", hprep.size() * 3, h1, h2, steps);
+    const auto eprep = prepare_clump_bed(2, ContactLaw::Eepa);
+    const Timing e1 = time_world(build(eprep, ContactLaw::Eepa), 1, steps, reps),
+                 e2 = time_world(build(eprep, ContactLaw::Eepa), 2, steps, reps);
+    report("(b) EEPA triple clumps, f0 = -60 N", eprep.size() * 3, e1, e2, steps);
+    if (!skip_a) std::printf("per-sphere cost of (b) relative to (a), 1 thread: wall %.2fx, per CPU-second %.2fx (target <= 1.5x)\n",
+                a1.rate / e1.rate, a1.cpu_rate / e1.cpu_rate);
   }
   auto load_preset = [](const char* name) {
     setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
@@ -245,16 +272,16 @@ int main(int argc, char** argv) {
   };
   if (coarse) {
     Config c = load_preset("coarse");
-    c.numerics.threads = 2;
+    c.numerics.threads = run_threads;
     const Result r = run_bevameter(c);
-    std::printf("coarse run (2 threads): %lld particles, %lld spheres, %lld steps, wall %.1f s (fill %.1f, settle %.1f, "
+    std::printf("coarse run (%d thread(s)): %lld particles, %lld spheres, %lld steps, wall %.1f s (fill %.1f, settle %.1f, "
                 "precompress %.1f, penetrate %.1f), %.3g sphere-steps/s\n",
-                static_cast<long long>(r.particles), static_cast<long long>(r.spheres), static_cast<long long>(r.steps),
+                run_threads, static_cast<long long>(r.particles), static_cast<long long>(r.spheres), static_cast<long long>(r.steps),
                 r.wall_s, r.fill_s, r.settle_s, r.precompress_s, r.penetrate_s, r.sphere_steps_per_s);
   }
   if (paper_window > 0) {
     Config c = load_preset("paper");
-    c.numerics.threads = 2;
+    c.numerics.threads = run_threads;
     std::atomic<bool> cancel{false};
     Progress prog;
     Control ctl{&cancel, &prog};
@@ -269,9 +296,9 @@ int main(int argc, char** argv) {
       const double dt = time_step(c);
       const double total_steps = (c.bed.settle_max_time_s + 2 * c.bed.precompression_m / c.bed.compression_speed_m_s +
                                   c.bevameter.duration_s + 0.02) / dt;
-      std::printf("paper run (2 threads): %lld steps in a %.1f s window of the settle stage = %.3g s/step, rate %.3g "
+      std::printf("paper run (%d thread(s)): %lld steps in a %.1f s window of the settle stage = %.3g s/step, rate %.3g "
                   "sphere-steps/s; full run <= %.3g steps -> projected %.1f h\n",
-                  static_cast<long long>(ds), el, el / static_cast<double>(ds), prog.sphere_steps_per_s.load(),
+                  run_threads, static_cast<long long>(ds), el, el / static_cast<double>(ds), prog.sphere_steps_per_s.load(),
                   total_steps, total_steps * el / static_cast<double>(ds) / 3600);
       cancel = true;
     });
