@@ -21,6 +21,10 @@ add_executable(soilsweep
   cmd_fit.cpp
   cmd_match.cpp
   cmd_plot.cpp
+  cmd_reproduce.cpp
+  reproduce_figures.cpp
+  reproduce_reasons.cpp
+  reproduce_report.cpp
 )
 target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep_scheduler
                       CLI11::CLI11 spdlog::spdlog)

@@ -4,11 +4,6 @@
 // trial-to-trial spread), optionally every raw point; simulated jobs from the database: the
 // recorded curve as points. Fits as lines. Writes OUT.dat and OUT.gp next to the PNG; without
 // gnuplot (or SOILSWEEP_GNUPLOT pointing elsewhere) it says so, keeps those files and exits 2.
-#include <spawn.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,11 +13,10 @@
 
 #include "commands.hpp"
 #include "fit_common.hpp"
+#include "gnuplot.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/fitting/bernstein.hpp"
-
-extern char** environ;
 
 namespace soilsweep::cli {
 namespace {
@@ -60,37 +54,6 @@ std::string law_rows(double k, double n, double zmax) {
 
 std::string fit_title(const PowerFit& f) {
   return fmt("fit k = %.0f kN/m^{n+2}, n = %.3f", f.k * kKilo, f.n) + fmt(", R^2 = %.3f", f.r2);
-}
-
-// Executable gnuplot: $SOILSWEEP_GNUPLOT if set, else the first `gnuplot` on PATH; "" if none.
-std::string find_gnuplot() {
-  if (const char* e = std::getenv("SOILSWEEP_GNUPLOT")) return access(e, X_OK) == 0 ? e : "";
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    const std::string c = (dir.empty() ? "." : dir) + "/gnuplot";
-    if (access(c.c_str(), X_OK) == 0) return c;
-  }
-  return "";
-}
-
-int run_gnuplot(const std::string& exe, const std::string& script) {
-  pid_t pid = 0;
-  std::vector<std::string> args{exe, script};
-  std::vector<char*> argv;
-  for (auto& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string quote_gp(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) o += (c == '\'') ? std::string("''") : std::string(1, c);
-  return o + "'";
 }
 
 void measured_blocks(const PlotArgs& a, std::vector<Block>& blocks) {
@@ -192,26 +155,26 @@ void register_plot(CLI::App& app) {
       std::ofstream g(gp);
       if (!g) throw ExitCode{fail(gp + ": cannot write")};
       g << "set terminal pngcairo size 960,680 enhanced font ',11'\n";
-      g << "set output " << quote_gp(a->out) << "\n";
+      g << "set output " << gnuplot::quote(a->out) << "\n";
       g << "set xlabel 'sinkage z [mm]'\nset ylabel 'pressure p [kPa]'\nset key left top box opaque\nset grid\n";
       if (a->log) g << "set logscale xy\n";
       else g << "set xrange [0:*]\nset yrange [0:*]\n";
       const std::string title = a->title.empty() ? (a->curve.empty() ? a->db : a->curve) : a->title;
-      g << "set title " << quote_gp(title) << " noenhanced\n";
+      g << "set title " << gnuplot::quote(title) << " noenhanced\n";
       g << "plot ";
       for (size_t i = 0; i < blocks.size(); ++i)
-        g << (i ? ", \\\n     " : "") << quote_gp(dat) << " index " << i << " " << blocks[i].style << " title "
-          << quote_gp(blocks[i].title);
+        g << (i ? ", \\\n     " : "") << gnuplot::quote(dat) << " index " << i << " " << blocks[i].style << " title "
+          << gnuplot::quote(blocks[i].title);
       g << "\n";
     }
-    const std::string exe = find_gnuplot();
+    const std::string exe = gnuplot::find();
     if (exe.empty()) {
       std::fprintf(stderr,
                    "soilsweep: gnuplot not found (install Debian package gnuplot-nox, or set SOILSWEEP_GNUPLOT); "
                    "wrote the data %s and the script %s, no PNG\n", dat.c_str(), gp.c_str());
       throw ExitCode{2};
     }
-    const int rc = run_gnuplot(exe, gp);
+    const int rc = gnuplot::run(exe, gp);
     if (rc != 0) throw ExitCode{fail(exe + " " + gp + " failed (exit " + std::to_string(rc) + "); data in " + dat)};
     std::printf("wrote %s (data %s, script %s)\n", a->out.c_str(), dat.c_str(), gp.c_str());
   });

@@ -14,6 +14,7 @@ void register_keygen(CLI::App& app);
 void register_match(CLI::App& app);
 void register_plot(CLI::App& app);
 void register_query(CLI::App& app);
+void register_reproduce(CLI::App& app);
 void register_run(CLI::App& app);
 void register_scheduler(CLI::App& app);
 void register_spec(CLI::App& app);

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   soilsweep::cli::register_fit(app);
   soilsweep::cli::register_match(app);
   soilsweep::cli::register_plot(app);
+  soilsweep::cli::register_reproduce(app);
   soilsweep::cli::register_keygen(app);
   soilsweep::cli::register_health(app);
   soilsweep::cli::register_backup(app);

@@ -14,6 +14,8 @@ add_library(soilsweep_fitting
   src/reece.cpp
   src/janosi.cpp
   src/match.cpp
+  src/trends.cpp
+  src/paper_claims.cpp
 )
 target_include_directories(soilsweep_fitting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_fitting PUBLIC Eigen3::Eigen PRIVATE soilsweep_flags)

@@ -1,0 +1,131 @@
+#pragma once
+// `soilsweep reproduce` (cmd_reproduce.cpp): the paper reproduction document from a soil-response
+// database. Shared between the command (data loading, matching), its figures
+// (reproduce_figures.cpp, gnuplot) and its Markdown writer (reproduce_report.cpp).
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "soilsweep/fitting/paper_claims.hpp"
+#include "soilsweep/fitting/trends.hpp"
+#include "soilsweep/proto/soilsweep.pb.h"
+
+namespace soilsweep::cli::reproduce {
+
+// One stored result of the sweep with what the document needs from its job and its JobResult.
+struct Job {
+  fitting::GridSoil soil;  // axis values, fit, porosity (one replicate)
+  std::int64_t job_id = 0;
+  std::uint64_t seed = 0;
+  v1::SimSpec spec;        // the resolved spec the job ran
+  double porosity_mass_based = 0;
+  std::int64_t spheres = 0, particles = 0, steps = 0;
+  double dt_s = 0, wall_s = 0, sphere_steps_per_s = 0;
+  std::string worker_id;
+  double started_at = 0, finished_at = 0;
+};
+
+struct Curve {
+  std::vector<double> z_m, p_pa;  // sinkage >= 0 and pressure
+};
+
+// One figure in the layout of the paper's Figures 10-13.
+struct Figure {
+  int paper_number = 0;          // 10..13
+  double precompression_m = 0;   // the sweep's level used
+  double diameter_m = 0;
+  double paper_precompression_m = 0, paper_diameter_m = 0;  // what the paper's figure shows
+  std::vector<double> frictions, pull_offs;                 // rows (down), columns (across)
+  std::vector<std::vector<const Job*>> panels;              // [row][col], nullptr = no result
+  std::string png, script, data;                            // paths written
+};
+
+// The Figure 14 match (Eq. 6 and L2 on the plate nearest 0.4 m).
+struct FieldMatch {
+  double diameter_m = 0, z_lo_m = 0, z_hi_m = 0;
+  std::size_t considered = 0;
+  const Job* eq6 = nullptr;
+  const Job* l2 = nullptr;
+  double eq6_rel = 0, l2_log_of_eq6 = 0, eq6_rel_of_l2 = 0, l2_log = 0;
+  std::string message;  // when no match could be made
+  std::string png;
+};
+
+struct Inputs {
+  std::string db_path, sweep, out_path, figures_dir, paper_preset_name;
+  std::string command;  // the one command that regenerates the document
+  int total_jobs = 0, failed_jobs = 0, unfinished_jobs = 0;
+  double sweep_created_at = 0, sweep_finished_at = 0;
+  std::vector<Job> jobs;                   // results of the sweep
+  std::map<std::int64_t, Curve> curves;    // stored curve of each job, by job id
+  std::vector<fitting::GridSoil> results;  // one per job (replicates separate)
+  std::vector<fitting::GridSoil> soils;    // replicates averaged
+  double z_ref_m = 0;                      // reference sinkage of the stiffness measure
+  std::vector<fitting::Claim> claims;
+  std::vector<Figure> figures;
+  std::string figure_note;                 // how the pre-compression / diameter levels were chosen
+  FieldMatch match;
+  v1::SimSpec paper_preset;
+  bool figures_made = false;
+  std::string figures_problem;             // why figures are missing (no gnuplot, --no-figures)
+};
+
+// The sweep's fidelity against the paper preset, read from the stored specs (reproduce_reasons.cpp).
+struct FidelityRow {
+  std::string what, unit;
+  double sweep = 0, paper = 0;  // NaN when not applicable
+  bool varies = false;          // the value differs between the sweep's jobs
+  std::string sweep_text, paper_text;  // for non-numeric rows (enums)
+  bool differs() const;
+};
+struct Fidelity {
+  std::vector<FidelityRow> rows;
+  double radius_m = 0, paper_radius_m = 0, spacing_ratio = 0;
+  double plate_per_particle = 0, paper_plate_per_particle = 0;  // largest plate / particle length
+  double box_per_plate = 0, paper_box_per_plate = 0;            // box width / largest plate
+  double depth_per_plate = 0, paper_depth_per_plate = 0;        // trimmed bed height / largest plate
+  double travel_m = 0, paper_travel_m = 0;                      // plate speed x penetration time
+  double speed_m_s = 0, paper_speed_m_s = 0;
+  double dt_fraction = 0, paper_dt_fraction = 0;                // dt / Rayleigh time
+  int replicates = 1;
+  std::string damping, tangential, coulomb, rolling = "EDEM standard (engine)";
+  bool wall_same_as_particles = true;
+  double porosity_mass_min = 0, porosity_mass_max = 0;
+};
+Fidelity fidelity_of(const Inputs& in);
+
+// Hypotheses for a claim that differs, each with the test that would decide it.
+std::vector<std::string> likely_reasons(const fitting::Claim& c, const Fidelity& f, const Inputs& in);
+
+// Measured cost of the sweep and the projection of the full paper sweep.
+struct Cost {
+  int jobs = 0, workers = 0, threads_per_job = 1;
+  bool threads_known = true;
+  double wall_mean_s = 0, wall_median_s = 0, wall_min_s = 0, wall_max_s = 0, wall_sum_s = 0;
+  double spheres_mean = 0, steps_mean = 0, sphere_steps_mean = 0, sphere_steps_sum = 0;
+  double rate_median = 0, rate_min = 0, rate_max = 0;  // sphere-steps per second per job
+  double elapsed_s = 0;                                 // sweep created -> finished (or first start -> last end)
+  // Paper preset projection.
+  double paper_spheres = 0, paper_spheres_lo = 0, paper_spheres_hi = 0, porosity_used = 0;
+  double paper_spheres_scaled = 0;  // the sweep's spheres per bed volume, scaled by (r / r_paper)^3
+  double paper_dt_s = 0, paper_steps = 0, paper_setup_steps = 0, paper_sphere_steps = 0;
+  double paper_job_core_h = 0, paper_sweep_core_h = 0, paper_sweep_core_h_reuse = 0;
+  int paper_jobs = 0;
+  double measured_steps_ratio = 0;  // the sweep's steps / ((setup + duration) / dt)
+};
+Cost cost_of(const Inputs& in);
+inline constexpr int kNodeCores = 32;  // cores of the reference cluster node in the projection table
+
+// Stored curve of a job (sinkage >= 0), read once by the command.
+const Curve& curve_of(const Inputs& in, std::int64_t job_id);
+
+// Writes every figure's data and script and runs gnuplot; false (with in.figures_problem) when
+// gnuplot is missing or fails. Paths are stored in the figures.
+bool write_figures(Inputs& in);
+
+// The Markdown document.
+std::string render_report(const Inputs& in);
+
+}  // namespace soilsweep::cli::reproduce
