@@ -33,6 +33,8 @@ struct SweepArgs {
   scheduler::Config cfg;
   std::string log_level = "warn";
   std::string spool;
+  std::string bed_cache;
+  std::int64_t bed_cache_mb = -1;  // -1 = the worker's default
 };
 
 double mono_s() {
@@ -56,6 +58,14 @@ pid_t spawn_worker(const SweepArgs& a, const std::string& endpoint, int index) {
   if (!a.spool.empty()) {
     args.push_back("--spool");
     args.push_back(a.spool);
+  }
+  if (!a.bed_cache.empty()) {
+    args.push_back("--bed-cache");
+    args.push_back(a.bed_cache);
+  }
+  if (a.bed_cache_mb >= 0) {
+    args.push_back("--bed-cache-mb");
+    args.push_back(std::to_string(a.bed_cache_mb));
   }
   std::vector<char*> argv;
   for (auto& s : args) argv.push_back(s.data());
@@ -233,6 +243,10 @@ void register_sweep(CLI::App& app) {
       ->default_val(a->threads);
   cmd.add_option("--jobs-per-worker", a->jobs, "Jobs each worker runs at once")->default_val(a->jobs);
   cmd.add_option("--spool", a->spool, "Workers' result spool directory (default $TMPDIR/soilsweep-spool-UID)");
+  cmd.add_option("--bed-cache", a->bed_cache,
+                 "Workers' directory of prepared beds for reuse (default $TMPDIR/soilsweep-beds-UID)");
+  cmd.add_option("--bed-cache-mb", a->bed_cache_mb, "Workers' bed cache size limit, MB (0 = no bed reuse)")
+      ->check(CLI::NonNegativeNumber);
   add_scheduler_tuning(&cmd, a->cfg);
   cmd.add_option("--log-level", a->log_level, "Log level of the scheduler and the workers")->default_val(a->log_level);
   cmd.callback([a, &cmd] {

@@ -1,10 +1,12 @@
 // soilsweep worker --connect tcp://HOST:PORT [--threads N] [--jobs M] [--drain] [--until-empty]
+//                  [--bed-cache DIR] [--bed-cache-mb MB]
 // Runs a worker daemon: takes jobs from the scheduler, runs the DEM bevameter and the fit, returns results.
 #include <memory>
 
 #include "commands.hpp"
 #include "curve_options.hpp"
 #include "service_common.hpp"
+#include "soilsweep/worker/bed_cache.hpp"
 #include "soilsweep/worker/daemon.hpp"
 #include "soilsweep/worker/dem_job.hpp"
 
@@ -14,6 +16,8 @@ struct WorkerArgs {
   worker::Options opt;
   std::string log_level = "info";
   scheduler::curve::ClientKeyFiles keys;  // CURVE (deploy)
+  std::string bed_cache;                  // empty = default_bed_cache_dir()
+  std::int64_t bed_cache_mb = worker::kDefaultBedCacheMb;
 };
 }  // namespace
 
@@ -31,6 +35,11 @@ void register_worker(CLI::App& app) {
   cmd->add_flag("--until-empty,--once", o.until_empty,
                 "Exit when the scheduler has no queued job and this worker holds nothing (Slurm job arrays)");
   cmd->add_option("--spool", o.spool_dir, "Directory keeping finished results until acknowledged (default $TMPDIR/soilsweep-spool-UID)");
+  cmd->add_option("--bed-cache", a->bed_cache,
+                  "Directory of prepared beds kept for reuse across jobs (default $TMPDIR/soilsweep-beds-UID)");
+  cmd->add_option("--bed-cache-mb", a->bed_cache_mb, "Size limit of the bed cache, MB (0 = no bed reuse)")
+      ->default_val(a->bed_cache_mb)
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--id", o.worker_id, "Worker id (default HOST-PID-RANDOM)");
   cmd->add_option("--heartbeat", o.heartbeat_interval_s, "Heartbeat interval, s (as the scheduler's)")
       ->default_val(o.heartbeat_interval_s);
@@ -47,7 +56,16 @@ void register_worker(CLI::App& app) {
     a->opt.curve = load_curve_client_keys(a->keys);
     service::setup_logging(a->log_level);
     service::install_signal_handlers();
-    worker::DemJobRunner runner;
+    std::unique_ptr<worker::BedCache> beds;
+    if (a->bed_cache_mb > 0) {
+      try {
+        beds = std::make_unique<worker::BedCache>(a->bed_cache.empty() ? worker::default_bed_cache_dir() : a->bed_cache,
+                                                  a->bed_cache_mb * 1000000);
+      } catch (const std::exception& e) {
+        throw ExitCode{fail("worker: " + std::string(e.what()))};
+      }
+    }
+    worker::DemJobRunner runner(beds.get());
     int rc = 0;
     try {
       rc = worker::run_worker(a->opt, runner, service::term_signals());

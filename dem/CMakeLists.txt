@@ -1,6 +1,7 @@
 # soilsweep dem module (see docs/DESIGN.md): the DEM engine. No ZeroMQ, SQLite or Protobuf here.
 add_library(soilsweep_dem STATIC
   src/bed.cpp
+  src/checkpoint.cpp
   src/bevameter.cpp
   src/clump.cpp
   src/config.cpp

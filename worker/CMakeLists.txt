@@ -7,6 +7,7 @@ target_link_libraries(soilsweep_simconfig PUBLIC soilsweep_dem soilsweep_proto P
 
 # --- the worker daemon (owned with the service: scheduler/, db/) ---
 add_library(soilsweep_worker STATIC
+  src/bed_cache.cpp
   src/daemon.cpp
   src/spool.cpp
   src/dem_job.cpp

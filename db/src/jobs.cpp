@@ -156,6 +156,15 @@ std::optional<JobRow> next_queued_job(Database& db) {
   return read_job(st);
 }
 
+std::vector<JobRow> queued_jobs(Database& db, std::int64_t limit) {
+  Statement st(db, std::string("SELECT ") + kJobColumns +
+                       " FROM jobs j WHERE state = 'queued' AND EXISTS (SELECT 1 FROM sweep_jobs sj "
+                       "JOIN sweeps s ON s.id = sj.sweep_id WHERE sj.job_id = j.id AND s.state = 'active') "
+                       "ORDER BY id LIMIT ?");
+  st.bind(1, limit);
+  return read_jobs(st);
+}
+
 std::vector<JobRow> expired_leases(Database& db, double now) {
   Statement st(db, std::string("SELECT ") + kJobColumns +
                        " FROM jobs WHERE state = 'leased' AND lease_expiry < ? ORDER BY id");

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -120,6 +121,130 @@ struct Runner {
     }
   }
 
+  // Fill and settle every layer (pre-compressing all but the top one), trim to the top-layer height,
+  // relax briefly and record the wall forces: the settled bed (paper steps 1-2).
+  void prepare_settled_bed(const std::vector<Layer>& layers, const std::vector<int>& layer_mat,
+                           const std::vector<int>& layer_tmpl) {
+    const double Lx = cfg.bed.box_length_x_m, Ly = cfg.bed.box_length_y_m;
+    double base = 0, thickness_sum = 0;
+    for (std::size_t li = 0; li < layers.size(); ++li) {
+      const Layer& L = layers[li];
+      const ParticleTemplate& pt = L.particle ? *L.particle : cfg.particle;
+      const int mat = layer_mat[li], tmpl = layer_tmpl[li];
+      const ClumpTemplate& t = w.template_at(tmpl);
+      // E[s^3] of the truncated normal by sampling (deterministic, separate stream)
+      double es3 = 0;
+      {
+        std::mt19937_64 r2(cfg.numerics.seed + 7777 + li);
+        for (int k = 0; k < 4000; ++k) es3 += std::pow(draw_scale(pt.size, r2), 3);
+        es3 /= 4000;
+      }
+      const double vmean = t.volume_m3 * es3;
+      const bool last = li + 1 == layers.size();
+      thickness_sum += L.thickness_m;
+      const double target_top = last ? std::max(thickness_sum, cfg.bed.top_layer_height_m) : thickness_sum;
+      const double thick = std::max(target_top - base, L.thickness_m);
+      std::int64_t count = (cfg.bed.particle_count > 0 && layers.size() == 1)
+                               ? cfg.bed.particle_count
+                               : static_cast<std::int64_t>(std::ceil(Lx * Ly * thick * kSettledSolidFraction * kFillMargin / vmean));
+      const double need = static_cast<double>(count) * vmean / (Lx * Ly * kInsertSolidFraction);
+      const double region_top = std::max(li == 0 ? cfg.bed.fill_height_m : 0.0, base + need);
+      if (region_top > cfg.bed.fill_height_m + 1e-12)
+        spdlog::info("layer {}: insertion region raised to {:.3f} m to hold {} particles", li, region_top, count);
+      set_stage(Stage::Fill);
+      const auto tf = Clock::now();
+      const double top = insert_random(w, tmpl, mat, pt.size, count, {0, 0, base}, {Lx, Ly, region_top}, rng, 2000);
+      res.fill_s += seconds_since(tf);
+      spdlog::info("layer {}: {} particles inserted up to {:.3f} m", li, count, top);
+      w.sort_spatially();
+      set_stage(Stage::Settle);
+      const auto ts = Clock::now();
+      settle(top - base, cfg.bed.settle_max_time_s);
+      res.settle_s += seconds_since(ts);
+      if (!last) {
+        // A lower layer is filled with a margin like the whole bed; trim it to its thickness (as the
+        // top layer is trimmed to top_layer_height_m below), else it settles ~1.5x too thick and
+        // the layers above come out thinner than asked.
+        std::vector<char> rm(w.num_bodies(), 0);
+        std::size_t n = 0;
+        for (std::size_t b = 0; b < w.num_bodies(); ++b)
+          if (w.position(b).z > target_top) { rm[b] = 1; ++n; }
+        if (n > 0) w.remove_bodies(rm);
+        spdlog::info("layer {}: trimmed {} particles above {:.3f} m", li, n, target_top);
+      }
+      if (!last && L.precompression_m > 0) {
+        set_stage(Stage::Precompress);
+        compress(L.precompression_m);
+      }
+      base = bed_top();
+    }
+
+    // ---- trim to the top-layer height, short relaxation, forces on the walls -------------------
+    set_stage(Stage::Trim);
+    {
+      std::vector<char> rm(w.num_bodies(), 0);
+      std::size_t n = 0;
+      for (std::size_t b = 0; b < w.num_bodies(); ++b)
+        if (w.position(b).z > cfg.bed.top_layer_height_m) { rm[b] = 1; ++n; }
+      w.remove_bodies(rm);
+      spdlog::info("trimmed {} particles above {:.3f} m; bed top {:.4f} m", n, cfg.bed.top_layer_height_m, bed_top());
+      if (bed_top() < cfg.bed.top_layer_height_m - 4 * w.max_sphere_radius())
+        spdlog::warn("settled bed top {:.3f} m is below the top-layer height {:.3f} m", bed_top(),
+                     cfg.bed.top_layer_height_m);
+    }
+    {
+      const std::int64_t relax = std::max<std::int64_t>(200, static_cast<std::int64_t>(0.02 / w.dt()));
+      advance(relax / 2);
+      double base_f = 0, side_f = 0;
+      const std::int64_t nav = relax - relax / 2;
+      for (std::int64_t k = 0; k < nav; ++k) {
+        advance(1);
+        base_f += -w.geometry(floor_g).force.z;
+        for (int s = 0; s < 4; ++s) side_f += -w.geometry(side_g[s]).force.z;
+      }
+      res.base_force_after_settle_n = base_f / static_cast<double>(nav);
+      res.side_walls_vertical_force_after_settle_n = side_f / static_cast<double>(nav);
+      double mass = 0;
+      for (std::size_t b = 0; b < w.num_bodies(); ++b) mass += w.mass(b);
+      res.bed_mass_kg = mass;
+      spdlog::info("bed {:.3f} kg (weight {:.2f} N): base carries {:.2f} N, side walls {:.2f} N", mass,
+                   mass * cfg.gravity_m_s2, res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n);
+    }
+  }
+
+  // A prepared bed: the World's state plus what the run had measured while preparing it.
+  struct BedMeta {
+    double base_force_n, side_force_n, bed_mass_kg, fill_s, settle_s;
+    std::int64_t cost_sphere_steps, save_counter, vtk_counter;
+  };
+  static constexpr char kBedMagic[8] = {'S', 'S', 'W', 'B', 'E', 'D', '0', '1'};
+
+  std::string snapshot() const {
+    const BedMeta m{res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n, res.bed_mass_kg,
+                    res.fill_s, res.settle_s, res.sphere_steps_reused + sphere_steps, save_counter, vtk_counter};
+    std::string out(kBedMagic, sizeof kBedMagic);
+    out.append(reinterpret_cast<const char*>(&m), sizeof m);
+    std::string state;
+    w.save_state(state);
+    out += state;
+    return out;
+  }
+
+  void restore(const std::string& bytes, const std::string& key) {
+    const std::string what = "bed checkpoint " + key.substr(0, 12);
+    if (bytes.size() < sizeof kBedMagic + sizeof(BedMeta) || bytes.compare(0, sizeof kBedMagic, kBedMagic, sizeof kBedMagic) != 0)
+      throw Error(what + ": not a soilsweep bed checkpoint (expected the SSWBED01 header)");
+    BedMeta m;
+    std::memcpy(&m, bytes.data() + sizeof kBedMagic, sizeof m);
+    w.load_state(bytes.substr(sizeof kBedMagic + sizeof m), what);
+    res.base_force_after_settle_n = m.base_force_n;
+    res.side_walls_vertical_force_after_settle_n = m.side_force_n;
+    res.bed_mass_kg = m.bed_mass_kg;
+    res.sphere_steps_reused = m.cost_sphere_steps;
+    save_counter = m.save_counter;
+    vtk_counter = m.vtk_counter;
+  }
+
   // Compression plate from the bed top down by `depth` and back up until clear of the bed.
   void compress(double depth) {
     const double speed = cfg.bed.compression_speed_m_s;
@@ -183,95 +308,62 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
   plate.active = false;
   run.plate_g = w.add_geometry(plate);
 
-  // ---- layers: fill, settle, optional pre-compression ---------------------------------------
+  // ---- materials and templates of every layer, registered before anything is filled (a restored
+  // bed needs them in the same order) ----------------------------------------------------------
   std::vector<Layer> layers = cfg.bed.layers;
   if (layers.empty()) layers.push_back(Layer{cfg.bed.top_layer_height_m, std::nullopt, std::nullopt, 0.0});
+  std::vector<int> layer_mat, layer_tmpl;
+  for (const Layer& L : layers) {
+    const Material& m = L.material ? *L.material : cfg.material;
+    const ParticleTemplate& pt = L.particle ? *L.particle : cfg.particle;
+    layer_mat.push_back(w.add_material(m));
+    layer_tmpl.push_back(w.add_template(make_template(pt.shape, pt.sphere_radius_m, pt.sphere_spacing_m, m.density_kg_m3)));
+  }
   const double total_budget = cfg.bed.settle_max_time_s * static_cast<double>(layers.size()) +
                               2 * cfg.bed.precompression_m / std::max(cfg.bed.compression_speed_m_s, 1e-9) +
                               cfg.bevameter.duration_s;
   if (ctl.progress) ctl.progress->total_time_s.store(total_budget);
-  double base = 0, thickness_sum = 0;
-  for (std::size_t li = 0; li < layers.size(); ++li) {
-    const Layer& L = layers[li];
-    const Material& m = L.material ? *L.material : cfg.material;
-    const ParticleTemplate& pt = L.particle ? *L.particle : cfg.particle;
-    const int mat = w.add_material(m);
-    const int tmpl = w.add_template(make_template(pt.shape, pt.sphere_radius_m, pt.sphere_spacing_m, m.density_kg_m3));
-    const ClumpTemplate& t = w.template_at(tmpl);
-    // E[s^3] of the truncated normal by sampling (deterministic, separate stream)
-    double es3 = 0;
-    {
-      std::mt19937_64 r2(cfg.numerics.seed + 7777 + li);
-      for (int k = 0; k < 4000; ++k) es3 += std::pow(draw_scale(pt.size, r2), 3);
-      es3 /= 4000;
+
+  // ---- bed reuse: start from the latest prepared bed held under this run's keys ---------------
+  const BedReuse* beds = ctl.beds && ctl.beds->store ? ctl.beds : nullptr;
+  enum class From { None, Settled, Precompressed } from = From::None;
+  if (beds && beds->load) {
+    const std::pair<const std::string*, From> tries[] = {{&beds->precompressed_key, From::Precompressed},
+                                                        {&beds->settled_key, From::Settled}};
+    for (const auto& [key, stage] : tries) {
+      std::string bytes;
+      if (key->empty() || !beds->store->load(*key, bytes)) continue;
+      try {
+        run.restore(bytes, *key);
+      } catch (const Error& e) {
+        spdlog::warn("{}; discarded, preparing the bed again", e.what());
+        beds->store->discard(*key);
+        BedReuse again = *beds;
+        again.load = false;
+        Control c2 = ctl;
+        c2.beds = &again;
+        return run_bevameter(cfg, c2);
+      }
+      from = stage;
+      res.reused_bed = stage == From::Precompressed ? "precompressed" : "settled";
+      spdlog::info("bed reuse: starting from the {} bed {} ({} spheres, t = {:.4f} s, {} sphere-steps saved)",
+                   res.reused_bed, key->substr(0, 12), w.num_spheres(), w.time(), res.sphere_steps_reused);
+      break;
     }
-    const double vmean = t.volume_m3 * es3;
-    const bool last = li + 1 == layers.size();
-    thickness_sum += L.thickness_m;
-    const double target_top = last ? std::max(thickness_sum, cfg.bed.top_layer_height_m) : thickness_sum;
-    const double thick = std::max(target_top - base, L.thickness_m);
-    std::int64_t count = (cfg.bed.particle_count > 0 && layers.size() == 1)
-                             ? cfg.bed.particle_count
-                             : static_cast<std::int64_t>(std::ceil(Lx * Ly * thick * kSettledSolidFraction * kFillMargin / vmean));
-    const double need = static_cast<double>(count) * vmean / (Lx * Ly * kInsertSolidFraction);
-    const double region_top = std::max(li == 0 ? cfg.bed.fill_height_m : 0.0, base + need);
-    if (region_top > cfg.bed.fill_height_m + 1e-12)
-      spdlog::info("layer {}: insertion region raised to {:.3f} m to hold {} particles", li, region_top, count);
-    run.set_stage(Stage::Fill);
-    const auto tf = Clock::now();
-    const double top = insert_random(w, tmpl, mat, pt.size, count, {0, 0, base}, {Lx, Ly, region_top}, run.rng, 2000);
-    res.fill_s += seconds_since(tf);
-    spdlog::info("layer {}: {} particles inserted up to {:.3f} m", li, count, top);
-    w.sort_spatially();
-    run.set_stage(Stage::Settle);
-    const auto ts = Clock::now();
-    run.settle(top - base, cfg.bed.settle_max_time_s);
-    res.settle_s += seconds_since(ts);
-    if (!last && L.precompression_m > 0) {
-      run.set_stage(Stage::Precompress);
-      run.compress(L.precompression_m);
-    }
-    base = run.bed_top();
   }
 
-  // ---- trim to the top-layer height, short relaxation, forces on the walls -------------------
-  run.set_stage(Stage::Trim);
-  {
-    std::vector<char> rm(w.num_bodies(), 0);
-    std::size_t n = 0;
-    for (std::size_t b = 0; b < w.num_bodies(); ++b)
-      if (w.position(b).z > cfg.bed.top_layer_height_m) { rm[b] = 1; ++n; }
-    w.remove_bodies(rm);
-    spdlog::info("trimmed {} particles above {:.3f} m; bed top {:.4f} m", n, cfg.bed.top_layer_height_m, run.bed_top());
-    if (run.bed_top() < cfg.bed.top_layer_height_m - 4 * w.max_sphere_radius())
-      spdlog::warn("settled bed top {:.3f} m is below the top-layer height {:.3f} m", run.bed_top(),
-                   cfg.bed.top_layer_height_m);
-  }
-  {
-    const std::int64_t relax = std::max<std::int64_t>(200, static_cast<std::int64_t>(0.02 / dt));
-    run.advance(relax / 2);
-    double base_f = 0, side_f = 0;
-    const std::int64_t nav = relax - relax / 2;
-    for (std::int64_t k = 0; k < nav; ++k) {
-      run.advance(1);
-      base_f += -w.geometry(run.floor_g).force.z;
-      for (int s = 0; s < 4; ++s) side_f += -w.geometry(run.side_g[s]).force.z;
-    }
-    res.base_force_after_settle_n = base_f / static_cast<double>(nav);
-    res.side_walls_vertical_force_after_settle_n = side_f / static_cast<double>(nav);
-    double mass = 0;
-    for (std::size_t b = 0; b < w.num_bodies(); ++b) mass += w.mass(b);
-    res.bed_mass_kg = mass;
-    spdlog::info("bed {:.3f} kg (weight {:.2f} N): base carries {:.2f} N, side walls {:.2f} N", mass,
-                 mass * cfg.gravity_m_s2, res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n);
+  if (from == From::None) {
+    run.prepare_settled_bed(layers, layer_mat, layer_tmpl);
+    if (beds && !beds->settled_key.empty()) beds->store->store(beds->settled_key, run.snapshot());
   }
 
   // ---- pre-compression ------------------------------------------------------------------------
-  if (cfg.bed.precompression_m > 0) {
+  if (from != From::Precompressed && cfg.bed.precompression_m > 0) {
     run.set_stage(Stage::Precompress);
     const auto tp = Clock::now();
     run.compress(cfg.bed.precompression_m);
     res.precompress_s = seconds_since(tp);
+    if (beds && !beds->precompressed_key.empty()) beds->store->store(beds->precompressed_key, run.snapshot());
   }
 
   // ---- penetration ----------------------------------------------------------------------------
@@ -346,6 +438,7 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
   res.steps = w.steps();
   res.dt_s = dt;
   res.wall_s = seconds_since(t_run);
+  res.sphere_steps = run.sphere_steps;
   res.sphere_steps_per_s = res.wall_s > 0 ? static_cast<double>(run.sphere_steps) / res.wall_s : 0;
   return res;
 }

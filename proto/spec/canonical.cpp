@@ -31,6 +31,27 @@ std::string job_key(const v1::SimSpec& s, const std::string& engine_version) {
                     "\nengine=" + engine_version);
 }
 
+BedKeys bed_keys(const v1::SimSpec& s, int threads, const std::string& engine_version) {
+  v1::SimSpec b = s;
+  b.clear_name();
+  b.clear_bevameter();                     // the plate only enters at penetration
+  b.mutable_bed()->clear_porosity_region_fraction();  // the porosity probe runs at first plate contact
+  b.mutable_bed()->clear_porosity_samples();
+  b.mutable_numerics()->set_threads(b.numerics().threads() > 0 ? b.numerics().threads() : threads);
+  const double pre = b.bed().precompression_m(), speed = b.bed().compression_speed_m_s();
+  b.mutable_bed()->clear_precompression_m();
+  b.mutable_bed()->clear_compression_speed_m_s();
+  const std::string tail = "\nengine=" + engine_version;
+  BedKeys k;
+  k.settled = sha256_hex("soilsweep-bed-settled-v1\n" + canonical_text(b) + tail);
+  if (pre > 0) {
+    b.mutable_bed()->set_precompression_m(pre);
+    b.mutable_bed()->set_compression_speed_m_s(speed);
+    k.precompressed = sha256_hex("soilsweep-bed-precompressed-v1\n" + canonical_text(b) + tail);
+  }
+  return k;
+}
+
 namespace {
 // FIPS 180-4 SHA-256.
 constexpr std::array<uint32_t, 64> K = {

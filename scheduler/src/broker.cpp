@@ -157,6 +157,8 @@ void Broker::handle_worker(const std::string& rid, const v1::WorkerMessage& m) {
       w.host = h.host();
       w.pid = h.pid();
       w.draining = h.draining();
+      w.engine_version = h.engine_version();
+      w.beds_reported = {h.bed_keys().begin(), h.bed_keys().end()};
       w.compatible = cfg_.engine_version.empty() || h.engine_version() == cfg_.engine_version;
       if (!w.compatible) {
         spdlog::warn("scheduler: worker {} runs engine {}, jobs are keyed for {}; it gets no jobs", m.worker_id(),
@@ -171,6 +173,7 @@ void Broker::handle_worker(const std::string& rid, const v1::WorkerMessage& m) {
       w.slots = std::max(0, hb.slots());
       w.threads = hb.threads();
       w.draining = hb.draining();
+      w.beds_reported = {hb.bed_keys().begin(), hb.bed_keys().end()};
       std::set<std::string> listed;
       for (const auto& lp : hb.leases()) {
         listed.insert(lp.job_key());
@@ -270,10 +273,29 @@ void Broker::dispatch() {
       }
     }
     if (!best) return;
-    auto a = book_.lease(best_id);
+    // bed reuse: prefer the job whose prepared bed this worker holds, and leave to each worker the
+    // beds it holds (JobBook::placement_rank)
+    std::set<std::string> mine = best->beds_reported, others;
+    mine.insert(best->beds_planned.begin(), best->beds_planned.end());
+    for (const auto& [id, w] : workers_) {
+      if (&w == best) continue;
+      others.insert(w.beds_reported.begin(), w.beds_reported.end());
+      others.insert(w.beds_planned.begin(), w.beds_planned.end());
+    }
+    JobBook::BedPlacement place;
+    place.threads = std::max(1, best->threads);
+    place.engine_version = best->engine_version;
+    place.mine = &mine;
+    place.others = &others;
+    auto a = book_.lease(best_id, &place);
     if (!a) {
       queue_may_have_work_ = false;
       return;
+    }
+    {
+      const spec::BedKeys k = spec::bed_keys(a->job().spec(), place.threads, place.engine_version);
+      best->beds_planned.insert(k.settled);
+      if (!k.precompressed.empty()) best->beds_planned.insert(k.precompressed);
     }
     best->leases.insert(a->job().job_key());
     spdlog::info("scheduler: leased {} to {} (attempt {})", a->job().job_key(), best_id, a->attempt());

@@ -90,11 +90,49 @@ v1::SubmitReply JobBook::submit(const v1::SubmitRequest& req) {
   return r;
 }
 
-std::optional<v1::Assign> JobBook::lease(const std::string& worker_id) {
+int JobBook::placement_rank(const spec::BedKeys& k, const BedPlacement& p) {
+  const auto has = [](const std::set<std::string>* s, const std::string& key) {
+    return s && !key.empty() && s->count(key) != 0;
+  };
+  const std::string& final_bed = k.precompressed.empty() ? k.settled : k.precompressed;
+  if (has(p.mine, final_bed)) return 4;
+  if (has(p.mine, k.settled) && !has(p.others, k.precompressed)) return 2;
+  if (!has(p.others, k.settled)) return 1;
+  return 0;
+}
+
+const spec::BedKeys* JobBook::job_bed_keys(const db::JobRow& j, int threads, const std::string& engine_version) {
+  const auto key = std::make_tuple(j.id, threads, engine_version);
+  auto it = bed_keys_.find(key);
+  if (it != bed_keys_.end()) return &it->second;
+  v1::SimSpec s;
+  if (!google::protobuf::TextFormat::ParseFromString(j.spec_text, &s)) return nullptr;
+  if (bed_keys_.size() > 100000) bed_keys_.clear();
+  return &bed_keys_.emplace(key, spec::bed_keys(s, threads, engine_version)).first->second;
+}
+
+std::optional<db::JobRow> JobBook::pick(const BedPlacement* place) {
+  if (!place) return db::next_queued_job(db_);
+  auto jobs = db::queued_jobs(db_, kPlacementWindow);
+  if (jobs.empty()) return std::nullopt;
+  std::size_t best = 0;
+  int best_rank = -1;
+  for (std::size_t i = 0; i < jobs.size() && best_rank < 4; ++i) {
+    const spec::BedKeys* k = job_bed_keys(jobs[i], place->threads, place->engine_version);
+    const int r = k ? placement_rank(*k, *place) : 5;  // unparsable: take it now, it is failed below
+    if (r > best_rank) {
+      best_rank = r;
+      best = i;
+    }
+  }
+  return std::move(jobs[best]);
+}
+
+std::optional<v1::Assign> JobBook::lease(const std::string& worker_id, const BedPlacement* place) {
   for (;;) {
     const double now = clock_.now_s();
     db::Transaction tx(db_);
-    auto j = db::next_queued_job(db_);
+    auto j = pick(place);
     if (!j) return std::nullopt;
     v1::JobSpec js;
     if (!google::protobuf::TextFormat::ParseFromString(j->spec_text, js.mutable_spec())) {

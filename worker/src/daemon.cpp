@@ -177,6 +177,7 @@ class Daemon {
     h->set_pid(static_cast<std::int64_t>(getpid()));
     h->set_engine_version(runner_.engine_version());
     h->set_draining(draining_ || terminating_);
+    for (const auto& k : runner_.held_beds()) h->add_bed_keys(k);
     send(m);
   }
 
@@ -186,6 +187,7 @@ class Daemon {
     hb->set_slots(opt_.slots);
     hb->set_threads(opt_.threads);
     hb->set_draining(draining_ || terminating_);
+    for (const auto& k : runner_.held_beds()) hb->add_bed_keys(k);
     for (const auto& [key, r] : running_) {
       if (r->abandoned) continue;
       auto* lp = hb->add_leases();

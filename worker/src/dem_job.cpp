@@ -4,11 +4,15 @@
 #include <vector>
 
 #include "soilsweep/fitting/bernstein.hpp"
+#include "soilsweep/spec/spec.hpp"
+#include "soilsweep/worker/bed_cache.hpp"
 #include "soilsweep/worker/sim_config.hpp"
 
 namespace soilsweep::worker {
 
 std::string DemJobRunner::engine_version() const { return dem::engine_version(); }
+
+std::vector<std::string> DemJobRunner::held_beds() const { return beds_ ? beds_->keys() : std::vector<std::string>{}; }
 
 v1::JobResult make_job_result(const std::string& job_key, const dem::Result& r) {
   v1::JobResult out;
@@ -37,6 +41,9 @@ v1::JobResult make_job_result(const std::string& job_key, const dem::Result& r) 
   out.set_base_force_after_settle_n(r.base_force_after_settle_n);
   out.set_side_walls_vertical_force_after_settle_n(r.side_walls_vertical_force_after_settle_n);
   out.set_engine_version(dem::engine_version());
+  out.set_reused_bed(r.reused_bed);
+  out.set_sphere_steps(r.sphere_steps);
+  out.set_sphere_steps_reused(r.sphere_steps_reused);
   auto* tm = out.mutable_timings();
   tm->set_wall_s(r.wall_s);
   tm->set_fill_s(r.fill_s);
@@ -73,6 +80,14 @@ RunOutcome DemJobRunner::run(const v1::JobSpec& job, const RunContext& ctx) {
     dem::Control ctl;
     ctl.cancel = ctx.cancel;
     ctl.progress = ctx.progress;
+    dem::BedReuse reuse;
+    if (beds_) {
+      const spec::BedKeys k = spec::bed_keys(job.spec(), cfg.numerics.threads, dem::engine_version());
+      reuse.store = beds_;
+      reuse.settled_key = k.settled;
+      reuse.precompressed_key = k.precompressed;
+      ctl.beds = &reuse;
+    }
     const dem::Result r = dem::run_bevameter(cfg, ctl);
     o.result = make_job_result(job.job_key(), r);
     o.kind = RunOutcome::Kind::Done;

@@ -73,6 +73,8 @@ std::optional<JobRow> find_job(Database& db, std::int64_t id);
 
 // The oldest queued job that belongs to at least one active sweep.
 std::optional<JobRow> next_queued_job(Database& db);
+// The oldest `limit` queued jobs of active sweeps, oldest first (job placement by held beds).
+std::vector<JobRow> queued_jobs(Database& db, std::int64_t limit);
 
 // Leased jobs whose lease expired before `now`.
 std::vector<JobRow> expired_leases(Database& db, double now);

@@ -35,9 +35,27 @@ struct Progress {
   std::atomic<double> sphere_steps_per_s{0};
 };
 
+// Prepared beds kept for reuse across runs (issue 8 item 4; DESIGN.md "Bed reuse"). The caller owns
+// the storage and chooses the keys; equal keys must mean equal inputs of that stage (the worker hashes
+// the part of the spec a stage depends on, with the seed, thread count and engine version).
+class BedStore {
+ public:
+  virtual ~BedStore() = default;
+  virtual bool load(const std::string& key, std::string& bytes) = 0;  // false: not held
+  virtual void store(const std::string& key, const std::string& bytes) = 0;
+  virtual void discard(const std::string& key) = 0;  // a held checkpoint that did not load
+};
+struct BedReuse {
+  BedStore* store = nullptr;
+  std::string settled_key;        // fill + settle + trim + relax; empty: not reused
+  std::string precompressed_key;  // + pre-compression and withdrawal; empty: not reused
+  bool load = true;               // false: only store (used after a checkpoint failed to load)
+};
+
 struct Control {
   const std::atomic<bool>* cancel = nullptr;  // polled between steps
   Progress* progress = nullptr;               // written by the engine
+  const BedReuse* beds = nullptr;             // optional bed checkpoints
 };
 
 struct TraceSample {
@@ -54,6 +72,10 @@ struct Result {
   double bed_mass_kg = 0;
   double base_force_after_settle_n = 0;
   double side_walls_vertical_force_after_settle_n = 0;
+  // Bed reuse: which prepared bed the run started from ("none", "settled", "precompressed"), the
+  // sphere-steps computed by this run and those the reused checkpoint had cost when it was made.
+  std::string reused_bed = "none";
+  std::int64_t sphere_steps = 0, sphere_steps_reused = 0;
 };
 
 // Runs fill, settle, trim, pre-compress and penetrate (DESIGN.md "The virtual bevameter").

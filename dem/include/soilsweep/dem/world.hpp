@@ -87,6 +87,14 @@ class World {
   // Reorders bodies along a space-filling order of cells (cache locality); history is kept.
   void sort_spatially();
 
+  // Checkpoint of the dynamic state (dem/src/checkpoint.cpp): bodies, spheres, geometry motion,
+  // pair/wall lists with contact history, time. Materials, templates and geometry shapes are not
+  // stored: rebuild them in the same order, then load_state (which checks the counts, the time step,
+  // the contact law and the thread count, and throws Error naming `what` for a bad or corrupt file).
+  // A restored World continues bit for bit as the one that was saved.
+  void save_state(std::string& out) const;
+  void load_state(const std::string& in, const std::string& what);
+
   void step(std::int64_t n = 1);
   // Forces for the current state without moving (also done by the first step()).
   void evaluate_forces();

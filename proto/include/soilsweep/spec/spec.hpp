@@ -58,6 +58,16 @@ std::string job_key(const v1::SimSpec& s, const std::string& engine_version);
 
 std::string sha256_hex(const std::string& data);
 
+// Keys of the prepared beds a job's run passes through (bed reuse, docs/DESIGN.md "Bed reuse"). The
+// settled bed depends on everything except the name, the bevameter, the pre-compression (depth and
+// speed) and the porosity probe; the pre-compressed bed also on the pre-compression. `threads` is the
+// thread count the run will use when the spec says 0 (results are bit-identical only for a fixed
+// thread count). `precompressed` is empty when the spec has no pre-compression.
+struct BedKeys {
+  std::string settled, precompressed;
+};
+BedKeys bed_keys(const v1::SimSpec& s, int threads, const std::string& engine_version);
+
 // Text-format rendering for people (multi-line).
 std::string to_text(const google::protobuf::Message& msg);
 

@@ -54,6 +54,9 @@ class Broker {
     double joined = 0;
     std::set<std::string> leases;  // job keys this worker holds, as far as the scheduler knows
     std::map<std::string, v1::LeaseProgress> progress;
+    std::string engine_version;
+    std::set<std::string> beds_reported;  // prepared beds it last said it holds
+    std::set<std::string> beds_planned;   // beds of jobs leased to it (it will hold them)
   };
 
   void on_worker_frames();

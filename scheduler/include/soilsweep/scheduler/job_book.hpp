@@ -9,7 +9,10 @@
 //                       \--sweep cancelled--> cancelled
 // A lease token is drawn per attempt; a message carrying any other token is stale.
 #include <cstdint>
+#include <map>
 #include <optional>
+#include <set>
+#include <tuple>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +22,7 @@
 #include "soilsweep/proto/protocol.pb.h"
 #include "soilsweep/scheduler/clock.hpp"
 #include "soilsweep/scheduler/config.hpp"
+#include "soilsweep/spec/spec.hpp"
 
 namespace soilsweep::scheduler {
 
@@ -30,8 +34,25 @@ class JobBook {
   // and db::Error for a conflicting one; nothing is written then.
   v1::SubmitReply submit(const v1::SubmitRequest& req);
 
-  // Leases the oldest runnable job to `worker_id` (committed before it returns), or nullopt.
-  std::optional<v1::Assign> lease(const std::string& worker_id);
+  // Where a worker's prepared beds are (bed reuse, docs/DESIGN.md "Bed reuse").
+  struct BedPlacement {
+    int threads = 1;                                // the worker's threads (bed keys depend on them)
+    std::string engine_version;                     // the worker's engine
+    const std::set<std::string>* mine = nullptr;    // beds this worker holds or is making
+    const std::set<std::string>* others = nullptr;  // beds any other worker holds or is making
+  };
+  // Rank of a job for a worker (higher first; equal ranks oldest first): 4 its final bed (the
+  // pre-compressed one, or the settled one when there is no pre-compression) is the worker's; 2 the
+  // worker has its settled bed and no other worker has its pre-compressed bed; 1 no other worker has
+  // its settled bed; 0 otherwise (the worker would prepare a bed that another one holds).
+  static int placement_rank(const spec::BedKeys& k, const BedPlacement& p);
+
+  // Leases a runnable job to `worker_id` (committed before it returns), or nullopt: the oldest one,
+  // or with `place` the oldest of the best placement rank among the oldest kPlacementWindow.
+  std::optional<v1::Assign> lease(const std::string& worker_id, const BedPlacement* place = nullptr);
+  static constexpr std::int64_t kPlacementWindow = 4096;
+  // Bed keys of a queued job's stored spec for a worker with `threads` (cached).
+  const spec::BedKeys* job_bed_keys(const db::JobRow& j, int threads, const std::string& engine_version);
 
   // Each returns the reply to send (committed first), or nullopt when the message must be dropped
   // (unknown job): `why` then says what was wrong.
@@ -63,6 +84,9 @@ class JobBook {
   // Applies the retry policy to a job whose attempt ended without a result.
   void end_attempt(db::JobRow& j, const std::string& error, bool deterministic);
 
+  std::optional<db::JobRow> pick(const BedPlacement* place);
+
+  std::map<std::tuple<std::int64_t, int, std::string>, spec::BedKeys> bed_keys_;
   db::Database& db_;
   const Config& cfg_;
   const Clock& clock_;

@@ -3,6 +3,7 @@
 // engine, and the job code never touches sockets (zguide: "job code never touches sockets").
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/proto/soilsweep.pb.h"
@@ -30,6 +31,8 @@ class JobRunner {
   // Must not throw: every failure becomes a RunOutcome.
   virtual RunOutcome run(const v1::JobSpec& job, const RunContext& ctx) = 0;
   virtual std::string engine_version() const = 0;
+  // Keys of the prepared beds this runner holds (bed reuse); reported in hello and heartbeats.
+  virtual std::vector<std::string> held_beds() const { return {}; }
 };
 
 }  // namespace soilsweep::worker

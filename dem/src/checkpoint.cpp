@@ -1,0 +1,187 @@
+// Checkpoints of a World's dynamic state (bed reuse across a sweep, issue 8 item 4).
+//
+// What is stored: every array the next step reads — bodies (position, velocity, angular momentum and
+// velocity, orientation, mass properties, forces of the last evaluation), spheres, the pair and wall
+// lists with their contact history and thread partitions, geometry motion (position, velocity,
+// activity, last forces), time, step count and the rebuild flags. What is not stored: materials,
+// templates and geometry shapes (radius, thickness, normal) — the caller rebuilds them in the same
+// order from its own configuration, which is how a bevameter run restores a pre-compressed bed and
+// then uses its own plate diameter. A restored World continues bit for bit as the original did.
+//
+// Format: "SSWCKPT1", u64 payload length, payload, u64 FNV-1a hash of the payload. Little-endian
+// host layout (the file is a cache, read back by the same binary on the same kind of machine).
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/dem/world.hpp"
+
+namespace soilsweep::dem {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'S', 'W', 'C', 'K', 'P', 'T', '1'};
+
+std::uint64_t fnv1a(const char* p, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(p[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+struct Writer {
+  std::string& out;
+  template <class T>
+  void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    pod(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+};
+
+struct Reader {
+  const char* p;
+  const char* end;
+  const std::string& what;
+  [[noreturn]] void bad(const std::string& why) const { throw Error(what + ": checkpoint " + why); }
+  template <class T>
+  void pod(T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (static_cast<std::size_t>(end - p) < sizeof(T)) bad("is truncated");
+    std::memcpy(&v, p, sizeof(T));
+    p += sizeof(T);
+  }
+  template <class T>
+  void vec(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > static_cast<std::uint64_t>(end - p) / sizeof(T)) bad("is truncated (array of " + std::to_string(n) + ")");
+    v.resize(static_cast<std::size_t>(n));
+    if (n) std::memcpy(v.data(), p, static_cast<std::size_t>(n) * sizeof(T));
+    p += n * sizeof(T);
+  }
+};
+
+struct GeometryMotion {
+  V3 point, velocity, force, torque;
+  std::uint8_t active;
+};
+
+}  // namespace
+
+void World::save_state(std::string& out) const {
+  std::string payload;
+  Writer w{payload};
+  w.pod(static_cast<std::uint64_t>(mats_.size()));
+  w.pod(static_cast<std::uint64_t>(tmpls_.size()));
+  w.pod(static_cast<std::uint64_t>(geoms_.size()));
+  w.pod(s_.dt);
+  w.pod(static_cast<std::int32_t>(s_.law));
+  w.pod(static_cast<std::int32_t>(requested_threads_));
+  w.pod(static_cast<std::int32_t>(threads_now_));
+  std::vector<GeometryMotion> gm;
+  for (const auto& g : geoms_) gm.push_back({g.point, g.velocity, g.force, g.torque, static_cast<std::uint8_t>(g.active)});
+  w.vec(gm);
+  w.vec(gbuild_);
+  w.vec(X_); w.vec(V_); w.vec(L_); w.vec(W_); w.vec(Ib_); w.vec(F_); w.vec(T_);
+  w.vec(q_);
+  w.vec(mass_); w.vec(scale_); w.vec(mroll_);
+  w.vec(btmpl_); w.vec(sbeg_); w.vec(bmat_); w.vec(id_);
+  w.pod(next_id_);
+  w.vec(st_); w.vec(xbuild_); w.vec(sbody_);
+  w.vec(row_); w.vec(pj_); w.vec(pact_); w.vec(pimg_); w.vec(ph_);
+  w.vec(wi_); w.vec(wg_); w.vec(wact_); w.vec(wh_);
+  w.vec(row_split_); w.vec(wall_split_);
+  w.pod(static_cast<std::uint8_t>(need_rebuild_));
+  w.pod(static_cast<std::uint8_t>(forces_valid_));
+  w.pod(time_);
+  w.pod(steps_);
+  w.pod(stats_);
+  out.assign(kMagic, sizeof kMagic);
+  Writer o{out};
+  o.pod(static_cast<std::uint64_t>(payload.size()));
+  out += payload;
+  o.pod(fnv1a(payload.data(), payload.size()));
+}
+
+void World::load_state(const std::string& in, const std::string& what) {
+  if (in.size() < sizeof kMagic + 16 || std::memcmp(in.data(), kMagic, sizeof kMagic) != 0)
+    throw Error(what + ": not a soilsweep checkpoint (expected the SSWCKPT1 header)");
+  std::uint64_t n = 0, h = 0;
+  std::memcpy(&n, in.data() + sizeof kMagic, 8);
+  if (n != in.size() - sizeof kMagic - 16) throw Error(what + ": checkpoint is truncated or has trailing bytes");
+  const char* payload = in.data() + sizeof kMagic + 8;
+  std::memcpy(&h, payload + n, 8);
+  if (h != fnv1a(payload, static_cast<std::size_t>(n))) throw Error(what + ": checkpoint hash does not match (corrupted)");
+  Reader r{payload, payload + n, what};
+  std::uint64_t nm = 0, nt = 0, ng = 0;
+  double dt = 0;
+  std::int32_t law = 0, req = 0, now = 0;
+  r.pod(nm); r.pod(nt); r.pod(ng); r.pod(dt); r.pod(law); r.pod(req); r.pod(now);
+  if (nm != mats_.size() || nt != tmpls_.size() || ng != geoms_.size())
+    r.bad("was written for " + std::to_string(nm) + " materials, " + std::to_string(nt) + " templates, " +
+          std::to_string(ng) + " geometries; this world has " + std::to_string(mats_.size()) + ", " +
+          std::to_string(tmpls_.size()) + ", " + std::to_string(geoms_.size()));
+  if (dt != s_.dt || law != static_cast<std::int32_t>(s_.law) || req != requested_threads_)
+    r.bad("was written with another time step, contact law or thread count");
+  std::vector<GeometryMotion> gm;
+  r.vec(gm);
+  if (gm.size() != geoms_.size()) r.bad("geometry count differs");
+  for (std::size_t g = 0; g < gm.size(); ++g) {
+    geoms_[g].point = gm[g].point;
+    geoms_[g].velocity = gm[g].velocity;
+    geoms_[g].force = gm[g].force;
+    geoms_[g].torque = gm[g].torque;
+    geoms_[g].active = gm[g].active != 0;
+  }
+  r.vec(gbuild_);
+  r.vec(X_); r.vec(V_); r.vec(L_); r.vec(W_); r.vec(Ib_); r.vec(F_); r.vec(T_);
+  r.vec(q_);
+  r.vec(mass_); r.vec(scale_); r.vec(mroll_);
+  r.vec(btmpl_); r.vec(sbeg_); r.vec(bmat_); r.vec(id_);
+  r.pod(next_id_);
+  r.vec(st_); r.vec(xbuild_); r.vec(sbody_);
+  r.vec(row_); r.vec(pj_); r.vec(pact_); r.vec(pimg_); r.vec(ph_);
+  r.vec(wi_); r.vec(wg_); r.vec(wact_); r.vec(wh_);
+  r.vec(row_split_); r.vec(wall_split_);
+  std::uint8_t nr = 0, fv = 0;
+  r.pod(nr); r.pod(fv);
+  r.pod(time_);
+  r.pod(steps_);
+  r.pod(stats_);
+  if (r.p != r.end) r.bad("has trailing data");
+  // consistency of what the loops index with
+  const std::size_t nb = X_.size(), ns = st_.size();
+  if (V_.size() != nb || L_.size() != nb || W_.size() != nb || Ib_.size() != nb || F_.size() != nb || T_.size() != nb ||
+      q_.size() != nb || mass_.size() != nb || scale_.size() != nb || mroll_.size() != nb || btmpl_.size() != nb ||
+      bmat_.size() != nb || id_.size() != nb || sbeg_.size() != nb + 1 || xbuild_.size() != ns ||
+      sbody_.size() != ns || gbuild_.size() != geoms_.size() || (!row_.empty() && row_.size() != ns + 1))
+    r.bad("arrays have inconsistent sizes");
+  for (int t : btmpl_)
+    if (t < 0 || static_cast<std::size_t>(t) >= tmpls_.size()) r.bad("refers to a template that does not exist");
+  for (auto m : bmat_)
+    if (m >= mats_.size()) r.bad("refers to a material that does not exist");
+  for (int b : sbody_)
+    if (b < 0 || static_cast<std::size_t>(b) >= nb) r.bad("refers to a body that does not exist");
+  for (int j : pj_)
+    if (j < 0 || static_cast<std::size_t>(j) >= ns) r.bad("pair list refers to a sphere that does not exist");
+  for (int i : wi_)
+    if (i < 0 || static_cast<std::size_t>(i) >= ns) r.bad("wall list refers to a sphere that does not exist");
+  for (auto g : wg_)
+    if (g >= geoms_.size()) r.bad("wall list refers to a geometry that does not exist");
+  threads_now_ = now;
+  need_rebuild_ = nr != 0;
+  forces_valid_ = fv != 0;
+  acc_.assign(static_cast<std::size_t>(requested_threads_), {});
+  params_dirty_ = true;
+}
+
+}  // namespace soilsweep::dem

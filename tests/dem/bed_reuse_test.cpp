@@ -1,0 +1,235 @@
+// Bed reuse (issue 8 item 4): World checkpoints restore bit for bit, and a bevameter run that starts
+// from a settled or pre-compressed bed gives exactly the result of an independent run.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <map>
+#include <random>
+
+#include "soilsweep/dem/bed.hpp"
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/dem/world.hpp"
+#include "soilsweep/spec/spec.hpp"
+#include "soilsweep/worker/sim_config.hpp"
+
+namespace soilsweep::dem {
+namespace {
+
+std::uint64_t state_hash(const World& w) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](double v) {
+    unsigned char b[8];
+    std::memcpy(b, &v, 8);
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
+  };
+  for (std::size_t b = 0; b < w.num_bodies(); ++b) {
+    const V3 x = w.position(b), v = w.velocity(b), L = w.angular_momentum(b);
+    const Quat q = w.orientation(b);
+    for (double d : {x.x, x.y, x.z, v.x, v.y, v.z, L.x, L.y, L.z, q.w, q.x, q.y, q.z}) mix(d);
+  }
+  return h;
+}
+
+// An empty EEPA world with a floor and four side walls (materials, templates and geometries only).
+World make_empty(int threads) {
+  WorldSettings ws;
+  ws.dt = 5e-5;
+  ws.skin = 0.002;
+  ws.threads = threads;
+  ws.law = ContactLaw::Eepa;
+  World w(ws);
+  Material m;
+  m.contact_law = ContactLaw::Eepa;
+  m.static_friction = 0.6;
+  m.rolling_friction = 0.01;
+  m.eepa.pull_off_force_n = -10;
+  w.add_material(m);
+  w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
+  const double L = 0.12;
+  Geometry g;
+  g.normal = {0, 0, 1};
+  w.add_geometry(g);
+  const V3 ns[4] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
+  for (const V3& n : ns) {
+    g.normal = n;
+    g.point = {n.x < 0 ? L : 0, n.y < 0 ? L : 0, 0};
+    w.add_geometry(g);
+  }
+  return w;
+}
+
+World make_bed(int threads) {
+  World w = make_empty(threads);
+  std::mt19937_64 rng(11);
+  insert_random(w, 0, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 150, {0, 0, 0}, {0.12, 0.12, 0.3}, rng);
+  w.step(1200);
+  return w;
+}
+
+TEST(Checkpoint, RestoredWorldContinuesBitForBit) {
+  for (int threads : {1, 2}) {
+    World a = make_bed(threads);
+    std::string bytes;
+    a.save_state(bytes);
+    World b = make_empty(threads);
+    b.load_state(bytes, "test");
+    EXPECT_EQ(state_hash(a), state_hash(b));
+    a.step(800);
+    b.step(800);
+    EXPECT_EQ(a.steps(), b.steps());
+    EXPECT_EQ(a.time(), b.time());
+    EXPECT_EQ(state_hash(a), state_hash(b)) << threads << " thread(s)";
+    EXPECT_GT(a.stats().contacts, 10);  // the history of live contacts was carried over
+  }
+}
+
+TEST(Checkpoint, DamagedOrMismatchedCheckpointIsRefusedWithAReason) {
+  World a = make_bed(1);
+  std::string bytes;
+  a.save_state(bytes);
+  auto error_of = [](World& w, const std::string& b) -> std::string {
+    try {
+      w.load_state(b, "bed.ckpt");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  {
+    std::string bad = bytes;
+    bad[bad.size() / 2] ^= 0x5a;
+    World w = make_empty(1);
+    EXPECT_NE(error_of(w, bad).find("bed.ckpt: checkpoint hash does not match"), std::string::npos);
+  }
+  {
+    World w = make_empty(1);
+    EXPECT_NE(error_of(w, bytes.substr(0, bytes.size() - 9)).find("truncated"), std::string::npos);
+  }
+  {
+    World w = make_empty(1);
+    EXPECT_NE(error_of(w, "not a checkpoint at all, but long enough").find("SSWCKPT1"), std::string::npos);
+  }
+  {
+    World w = make_empty(2);  // another thread count: results would not be bit-identical
+    EXPECT_NE(error_of(w, bytes).find("thread count"), std::string::npos);
+  }
+  {
+    World w = make_empty(1);
+    w.add_geometry(Geometry{});
+    EXPECT_NE(error_of(w, bytes).find("geometries"), std::string::npos);
+  }
+}
+
+class MemoryStore final : public BedStore {
+ public:
+  std::map<std::string, std::string> beds;
+  int loads = 0, stores = 0, discards = 0;
+  bool load(const std::string& key, std::string& bytes) override {
+    auto it = beds.find(key);
+    if (it == beds.end()) return false;
+    ++loads;
+    bytes = it->second;
+    return true;
+  }
+  void store(const std::string& key, const std::string& bytes) override {
+    ++stores;
+    beds[key] = bytes;
+  }
+  void discard(const std::string& key) override {
+    ++discards;
+    beds.erase(key);
+  }
+};
+
+v1::SimSpec tiny(double precompression_m, double diameter_m) {
+  setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
+  v1::SimSpec s = spec::load_sim_spec("tiny");
+  s.mutable_bed()->set_precompression_m(precompression_m);
+  s.mutable_bevameter()->set_diameter_m(diameter_m);
+  return s;
+}
+
+Result run(const v1::SimSpec& s, MemoryStore* store) {
+  const Config cfg = worker::to_dem_config(s);
+  Control ctl;
+  BedReuse reuse;
+  if (store) {
+    const spec::BedKeys k = spec::bed_keys(s, cfg.numerics.threads, engine_version());
+    reuse.store = store;
+    reuse.settled_key = k.settled;
+    reuse.precompressed_key = k.precompressed;
+    ctl.beds = &reuse;
+  }
+  return run_bevameter(cfg, ctl);
+}
+
+void expect_same_result(const Result& a, const Result& b) {
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) {
+    EXPECT_EQ(a.trace[i].force_n, b.trace[i].force_n) << "trace point " << i;
+    EXPECT_EQ(a.trace[i].plate_z_m, b.trace[i].plate_z_m) << "trace point " << i;
+    EXPECT_EQ(a.trace[i].sinkage_m, b.trace[i].sinkage_m) << "trace point " << i;
+  }
+  EXPECT_EQ(a.porosity, b.porosity);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.spheres, b.spheres);
+  EXPECT_EQ(a.bed_mass_kg, b.bed_mass_kg);
+  EXPECT_EQ(a.base_force_after_settle_n, b.base_force_after_settle_n);
+  EXPECT_EQ(a.sphere_steps + a.sphere_steps_reused, b.sphere_steps + b.sphere_steps_reused);
+}
+
+TEST(BedReuse, RunsFromPreparedBedsEqualIndependentRuns) {
+  const Result independent = run(tiny(0.02, 0.08), nullptr);
+  EXPECT_EQ(independent.reused_bed, "none");
+  EXPECT_EQ(independent.sphere_steps_reused, 0);
+
+  MemoryStore store;
+  const Result first = run(tiny(0.02, 0.06), &store);  // the other plate prepares both beds
+  EXPECT_EQ(first.reused_bed, "none");
+  EXPECT_EQ(store.beds.size(), 2u);
+
+  const Result from_precompressed = run(tiny(0.02, 0.08), &store);
+  EXPECT_EQ(from_precompressed.reused_bed, "precompressed");
+  expect_same_result(independent, from_precompressed);
+  EXPECT_LT(from_precompressed.sphere_steps, independent.sphere_steps);
+
+  const Result from_settled = run(tiny(0.01, 0.08), &store);  // another pre-compression, same settled bed
+  EXPECT_EQ(from_settled.reused_bed, "settled");
+  EXPECT_EQ(store.beds.size(), 3u);
+  expect_same_result(run(tiny(0.01, 0.08), nullptr), from_settled);
+
+  // a damaged checkpoint is discarded, the bed is prepared again and stored again: same result
+  const std::string pk = spec::bed_keys(tiny(0.02, 0.08), 1, engine_version()).precompressed;
+  store.beds[pk][store.beds[pk].size() / 3] ^= 0x11;
+  const Result after_damage = run(tiny(0.02, 0.08), &store);
+  EXPECT_EQ(store.discards, 1);
+  EXPECT_EQ(after_damage.reused_bed, "none");
+  expect_same_result(independent, after_damage);
+  EXPECT_EQ(store.beds.count(pk), 1u);
+}
+
+TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {
+  const auto k = [](const v1::SimSpec& s, int threads = 1) { return spec::bed_keys(s, threads, "e"); };
+  const v1::SimSpec a = tiny(0.02, 0.08);
+  // the plate does not enter the bed; the pre-compression enters only the pre-compressed bed
+  EXPECT_EQ(k(a).settled, k(tiny(0.02, 0.06)).settled);
+  EXPECT_EQ(k(a).precompressed, k(tiny(0.02, 0.06)).precompressed);
+  EXPECT_EQ(k(a).settled, k(tiny(0.01, 0.08)).settled);
+  EXPECT_NE(k(a).precompressed, k(tiny(0.01, 0.08)).precompressed);
+  EXPECT_TRUE(k(tiny(0, 0.08)).precompressed.empty());
+  // material, seed, engine and (for numerics.threads = 0) the worker's threads all enter
+  v1::SimSpec b = a;
+  b.mutable_material()->set_static_friction(0.2);
+  EXPECT_NE(k(a).settled, k(b).settled);
+  b = a;
+  b.mutable_numerics()->set_seed(2);
+  EXPECT_NE(k(a).settled, k(b).settled);
+  EXPECT_NE(k(a).settled, spec::bed_keys(a, 1, "other engine").settled);
+  b = a;
+  b.mutable_numerics()->set_threads(0);
+  EXPECT_NE(k(b, 1).settled, k(b, 2).settled);
+  EXPECT_EQ(k(b, 1).settled, k(a).settled);  // tiny says threads: 1
+}
+
+}  // namespace
+}  // namespace soilsweep::dem
