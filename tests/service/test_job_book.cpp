@@ -3,11 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <set>
+#include <tuple>
 
 #include "fixtures.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/scheduler/job_book.hpp"
+#include "soilsweep/spec/spec.hpp"
 #include "support.hpp"
 
 namespace soilsweep::test {
@@ -237,6 +241,64 @@ TEST_F(JobBookTest, CancelStopsTheSweepsJobsButKeepsSharedOnes) {
   EXPECT_EQ(b.book.counts("a").at(0).state, "cancelled");
   EXPECT_EQ(b.book.renew("w", held->job().job_key(), held->lease_token()), JobBook::Renewal::Revoke);
   EXPECT_FALSE(b.book.cancel("nope").found);
+}
+
+TEST_F(JobBookTest, LeasesFollowTheBedsEachWorkerHolds) {
+  // 2 frictions x 2 pre-compressions (0 and 0.01 m) x 2 plates, expansion order friction slowest
+  Book b(path, clock);
+  auto req = tiny_submission("beds", {"0.4", "0.6"});
+  auto* pc = req.mutable_sweep()->add_axes();
+  pc->set_path("bed.precompression_m");
+  pc->add_values("0");
+  pc->add_values("0.01");
+  auto* d = req.mutable_sweep()->add_axes();
+  d->set_path("bevameter.diameter_m");
+  d->add_values("0.06");
+  d->add_values("0.08");
+  ASSERT_EQ(b.book.submit(req).jobs_total(), 8);
+
+  // as the broker does: a worker will hold the beds of the jobs leased to it
+  std::map<std::string, std::set<std::string>> held;
+  auto lease = [&](const std::string& w) {
+    std::set<std::string> others;
+    for (const auto& [id, keys] : held)
+      if (id != w) others.insert(keys.begin(), keys.end());
+    JobBook::BedPlacement p;
+    p.threads = 1;
+    p.engine_version = "test-engine";
+    p.mine = &held[w];
+    p.others = &others;
+    auto a = b.book.lease(w, &p);
+    EXPECT_TRUE(a);
+    const auto k = spec::bed_keys(a->job().spec(), 1, "test-engine");
+    held[w].insert(k.settled);
+    if (!k.precompressed.empty()) held[w].insert(k.precompressed);
+    const auto& s = a->job().spec();
+    return std::make_tuple(s.material().static_friction(), s.bed().precompression_m(), s.bevameter().diameter_m());
+  };
+  using T = std::tuple<double, double, double>;
+  EXPECT_EQ(lease("w1"), T(0.4, 0, 0.06));     // oldest job, a bed nobody holds
+  EXPECT_EQ(lease("w2"), T(0.6, 0, 0.06));     // skips w1's material for one nobody holds
+  EXPECT_EQ(lease("w1"), T(0.4, 0, 0.08));     // its settled bed is the whole bed of this job
+  EXPECT_EQ(lease("w2"), T(0.6, 0, 0.08));
+  EXPECT_EQ(lease("w1"), T(0.4, 0.01, 0.06));  // pre-compresses its own settled bed
+  EXPECT_EQ(lease("w1"), T(0.4, 0.01, 0.08));  // then uses its pre-compressed bed
+  EXPECT_EQ(lease("w1"), T(0.6, 0.01, 0.06));  // nothing of its own is left: w2's material
+  EXPECT_EQ(lease("w2"), T(0.6, 0.01, 0.08));
+  EXPECT_FALSE(b.book.lease("w3"));
+
+  // the ranks themselves
+  spec::BedKeys k{"S", "P"};
+  const std::set<std::string> none, s_only{"S"}, sp{"S", "P"}, p_only{"P"};
+  auto rank = [&](const std::set<std::string>& mine, const std::set<std::string>& others) {
+    return JobBook::placement_rank(k, {1, "", &mine, &others});
+  };
+  EXPECT_EQ(rank(sp, none), 4);
+  EXPECT_EQ(rank(s_only, none), 2);
+  EXPECT_EQ(rank(s_only, p_only), 1);  // another worker makes its pre-compressed bed; the settled one is free
+  EXPECT_EQ(rank(none, none), 1);
+  EXPECT_EQ(rank(none, s_only), 0);
+  EXPECT_EQ(JobBook::placement_rank({"S", ""}, {1, "", &s_only, &none}), 4);  // no pre-compression
 }
 
 }  // namespace
