@@ -1,0 +1,295 @@
+// `soilsweep reproduce` as a real process on a real SQLite database written through db/: a grid
+// with planted trends (as the paper states them, or reversed), planted ranges and a planted
+// nearest soil for the Figure 14 match. The verdicts, ranges and selections in the document must
+// follow what was planted.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "soilsweep/db/database.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/db/results.hpp"
+#include "soilsweep/fitting/match.hpp"
+#include "soilsweep/spec/spec.hpp"
+
+namespace fs = std::filesystem;
+
+namespace soilsweep {
+namespace {
+
+struct Proc {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Coefficients of the planted grid: ln p(z_ref) and porosity are linear in the level indices.
+struct Plant {
+  double p_ref_pa = 6e5;  // pressure at z_ref of the softest soil: well above the field law's 251 kPa
+  double s_sf = 0.05, s_f0 = 0.25, s_pc = 0.3;  // ln p(z_ref) per level step
+  double s_small = 0.2, s_small_at_zero = -0.1; // small plate minus large, f0 != 0 and f0 = 0
+  double p_sf = 0.015, p_pc = -0.02;            // porosity per level step
+  double p_step = 0.03;                         // porosity step from f0 = 0 to f0 != 0
+  std::array<double, 4> nearest{0.6, -60, 0.15, 0.4};  // where the soil nearest the field law is planted
+};
+
+constexpr double kFriction[] = {0.2, 0.4, 0.6, 0.8};
+constexpr double kPullOff[] = {0, -20, -40, -60};
+constexpr double kPre[] = {0.1, 0.15, 0.2};
+constexpr double kPlate[] = {0.2, 0.4};
+constexpr double kZmax = 0.1;   // every curve and fit ends here: z_ref = 0.05 m
+constexpr double kZref = 0.05;
+
+struct Soil {
+  std::array<double, 4> at;
+  double k, n, porosity;
+};
+
+std::vector<Soil> planted_soils(const Plant& p) {
+  std::vector<Soil> out;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int l = 0; l < 3; ++l)
+        for (int m = 0; m < 2; ++m) {
+          Soil s;
+          s.at = {kFriction[i], kPullOff[j], kPre[l], kPlate[m]};
+          double S = std::log(p.p_ref_pa) + p.s_sf * i + p.s_f0 * j + p.s_pc * l;
+          if (m == 0) S += j == 0 ? p.s_small_at_zero : p.s_small;
+          s.n = 0.48 + 0.15 * i + 0.01 * l;
+          s.k = std::exp(S - s.n * std::log(kZref));
+          s.porosity = 0.38 + p.p_sf * i + p.p_pc * l + (j > 0 ? p.p_step : 0.0) + 0.001 * (j % 2);
+          out.push_back(s);
+        }
+  // Two soils with n > 1 (on the small plate: the match uses the large one), stiffness unchanged.
+  for (int idx : {1, 3}) {
+    Soil& s = out[static_cast<size_t>(idx) * 2];
+    const double S = std::log(s.k) + s.n * std::log(kZref);
+    s.n = idx == 1 ? 1.03 : 1.05;
+    s.k = std::exp(S - s.n * std::log(kZref));
+  }
+  // The field law's nearest soil, 1 % stiffer than the field law; a decoy 6 % stiffer on the same
+  // plate; the exact field law on the other plate (which Eq. 6 must not consider).
+  for (auto& s : out) {
+    if (s.at == p.nearest) s.k = 1.01 * 1986e3, s.n = 0.69;
+    if (s.at == std::array<double, 4>{0.4, -40, 0.1, 0.4} && p.nearest != s.at) s.k = 1.06 * 1986e3, s.n = 0.69;
+    if (s.at == std::array<double, 4>{0.8, -20, 0.2, 0.2}) s.k = 1986e3, s.n = 0.69;
+  }
+  return out;
+}
+
+fs::path write_database(const fs::path& dir, const std::vector<Soil>& soils) {
+  const fs::path path = dir / "soils.db";
+  auto d = db::Database::open(path.string());
+  const v1::SimSpec base = spec::load_sim_spec(std::string(SOILSWEEP_SOURCE_DIR) + "/presets/paper.textproto");
+  std::vector<db::NewJob> jobs;
+  for (size_t i = 0; i < soils.size(); ++i) {
+    v1::SimSpec s = base;
+    s.mutable_material()->set_static_friction(soils[i].at[0]);
+    s.mutable_material()->mutable_eepa()->set_pull_off_force_n(soils[i].at[1]);
+    s.mutable_bed()->set_precompression_m(soils[i].at[2]);
+    s.mutable_bevameter()->set_diameter_m(soils[i].at[3]);
+    db::NewJob j;
+    j.job_key = "job-" + std::to_string(i);
+    j.static_friction = soils[i].at[0];
+    j.pull_off_force_n = soils[i].at[1];
+    j.precompression_m = soils[i].at[2];
+    j.diameter_m = soils[i].at[3];
+    j.seed = 1;
+    j.spec_text = spec::canonical_text(s);
+    j.engine_version = "test";
+    jobs.push_back(j);
+  }
+  db::submit_sweep(d, db::SweepRow{"planted", "", "", ""}, jobs, 1.0);
+  db::Transaction tx(d);
+  for (size_t i = 0; i < soils.size(); ++i) {
+    auto row = db::find_job(d, jobs[i].job_key);
+    v1::JobResult r;
+    r.set_job_key(jobs[i].job_key);
+    r.set_porosity(soils[i].porosity);
+    r.set_porosity_mass_based(soils[i].porosity - 0.02);
+    r.set_spheres(1000);
+    r.set_particles(333);
+    r.set_steps(5000);
+    r.set_dt_s(3.5e-5);
+    r.mutable_timings()->set_wall_s(2.0);
+    r.mutable_timings()->set_sphere_steps_per_s(2.5e6);
+    auto* f = r.mutable_fit();
+    f->set_k_si(soils[i].k);
+    f->set_n(soils[i].n);
+    f->set_r2(0.99);
+    f->set_points(100);
+    f->set_z_max_m(kZmax);
+    for (int p = 1; p <= 100; ++p) {
+      auto* t = r.add_trace();
+      const double z = kZmax * p / 100.0;
+      t->set_sinkage_m(z);
+      t->set_pressure_pa(soils[i].k * std::pow(z, soils[i].n));
+    }
+    db::insert_result(d, row->id, 1, "test-worker", r, 2.0);
+    row->state = db::JobState::Done;
+    row->started_at = 1.5;
+    row->finished_at = 3.5;
+    db::write_job(d, *row);
+  }
+  db::refresh_sweep_states(d, 4.0);
+  tx.commit();
+  return path;
+}
+
+class ReproduceCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("soilsweep-reproduce-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { if (!std::getenv("KEEP")) fs::remove_all(dir_); }
+
+  Proc run(const std::string& args) {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(SOILSWEEP_BIN) + " " + args + " 2>" + err.string();
+    Proc r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+    const int st = pclose(p);
+    r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.err = slurp(err);
+    return r;
+  }
+
+  // Runs reproduce on a planted grid; returns the document.
+  std::string reproduce(const Plant& p, const std::string& extra = "--no-figures") {
+    const fs::path db = write_database(dir_, planted_soils(p));
+    const Proc r = run("reproduce --db " + db.string() + " --out " + (dir_ / "doc.md").string() + " --figures " +
+                       (dir_ / "fig").string() + " " + extra);
+    EXPECT_EQ(r.rc, 0) << r.err;
+    return slurp(dir_ / "doc.md");
+  }
+
+  fs::path dir_;
+};
+
+// The summary-table row of a claim (the first line starting with its id).
+std::string row_of(const std::string& doc, const std::string& id) {
+  std::istringstream in(doc);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("| `" + id + "` |", 0) == 0) return line;
+  return "";
+}
+
+std::string verdict(const std::string& doc, const std::string& id) {
+  const std::string r = row_of(doc, id);
+  if (r.find("**agrees**") != std::string::npos) return "agrees";
+  if (r.find("**differs**") != std::string::npos) return "differs";
+  return r.empty() ? "missing" : "other: " + r;
+}
+
+const char* kTrends[] = {"trend.precompression_stiffens",       "trend.pull_off_stiffens",
+                         "trend.friction_matters_less",         "trend.precompression_lowers_porosity",
+                         "trend.friction_raises_porosity",      "trend.pull_off_porosity_step",
+                         "trend.small_plate_stiffer",           "trend.plate_exception_at_zero_pull_off"};
+
+TEST_F(ReproduceCommand, PaperTrendsAgreeRangesAndSelectionAreThePlantedOnes) {
+  const Plant p;
+  const std::string doc = reproduce(p);
+  for (const char* id : kTrends) EXPECT_EQ(verdict(doc, id), "agrees") << id << "\n" << row_of(doc, id);
+  // Ranges: exactly the planted extremes.
+  double pmin = 1, pmax = 0, kmin = INFINITY, kmax = 0, nmin = 9, nmax = 0;
+  for (const auto& s : planted_soils(p)) {
+    pmin = std::min(pmin, s.porosity), pmax = std::max(pmax, s.porosity);
+    kmin = std::min(kmin, s.k), kmax = std::max(kmax, s.k);
+    nmin = std::min(nmin, s.n), nmax = std::max(nmax, s.n);
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "porosity from %.3f to %.3f (96 results)", pmin, pmax);
+  EXPECT_NE(row_of(doc, "range.porosity").find(buf), std::string::npos) << buf << "\n" << row_of(doc, "range.porosity");
+  std::snprintf(buf, sizeof buf, "k from %.4g to %.4g kN/m^(n+2)", kmin * 1e-3, kmax * 1e-3);
+  EXPECT_NE(row_of(doc, "range.k").find(buf), std::string::npos) << buf << "\n" << row_of(doc, "range.k");
+  std::snprintf(buf, sizeof buf, "n from %.3f to %.3f", nmin, nmax);
+  EXPECT_NE(row_of(doc, "range.n").find(buf), std::string::npos) << buf << "\n" << row_of(doc, "range.n");
+  EXPECT_NE(row_of(doc, "range.n_above_one").find("2 of 96 soils have n > 1"), std::string::npos);
+  EXPECT_EQ(verdict(doc, "range.n_above_one"), "agrees");
+  // Figure 14: Eq. 6 picks the planted nearest soil on the 0.4 m plate (not the exact law on 0.2 m).
+  EXPECT_NE(row_of(doc, "match.eq6_selects_table4")
+                .find("Eq. 6 selects static friction 0.6, pull-off -60 N, pre-compression 0.15 m, plate 0.4 m"),
+            std::string::npos)
+      << row_of(doc, "match.eq6_selects_table4");
+  EXPECT_EQ(verdict(doc, "match.eq6_selects_table4"), "agrees");
+  EXPECT_EQ(verdict(doc, "match.table4_soil"), "agrees");
+  // The fidelity table reads the stored specs; the cost section the results table.
+  EXPECT_NE(doc.find("| sphere radius | 0.01 m | 0.01 m | same |"), std::string::npos);
+  EXPECT_NE(doc.find("| sphere-steps per second | | 2.5e+06 |"), std::string::npos);
+  EXPECT_NE(doc.find("soilsweep reproduce --db "), std::string::npos);
+  // No difference, so no reasons section entries.
+  EXPECT_EQ(doc.find("### `trend."), std::string::npos);
+}
+
+TEST_F(ReproduceCommand, ReversedTrendsDifferWithReasons) {
+  Plant p;
+  p.s_pc = -0.3;           // pre-compression softens
+  p.s_f0 = -0.25;          // pull-off softens
+  p.s_sf = 0.6;            // friction dominates
+  p.p_pc = 0.02;           // pre-compression loosens
+  p.p_sf = -0.015;         // friction densifies
+  p.p_step = 0.0;          // no porosity step at f0 != 0
+  p.s_small = -0.2;        // the large plate is stiffer ...
+  p.s_small_at_zero = 0.2; // ... except at f0 = 0, where the small one is
+  p.nearest = {0.2, -20, 0.1, 0.4};
+  p.p_ref_pa = 2e6;        // the softest soil stays well above the field law
+  const std::string doc = reproduce(p);
+  for (const char* id : kTrends) EXPECT_EQ(verdict(doc, id), "differs") << id << "\n" << row_of(doc, id);
+  EXPECT_NE(row_of(doc, "match.eq6_selects_table4")
+                .find("Eq. 6 selects static friction 0.2, pull-off -20 N, pre-compression 0.1 m, plate 0.4 m"),
+            std::string::npos)
+      << row_of(doc, "match.eq6_selects_table4");
+  EXPECT_EQ(verdict(doc, "match.eq6_selects_table4"), "differs");
+  // Each difference has its section with hypotheses (the paper preset itself: no fidelity gap, but
+  // the unconfirmed PHYSICS.md choices are listed).
+  EXPECT_NE(doc.find("### `trend.precompression_stiffens`"), std::string::npos);
+  EXPECT_NE(doc.find("PHYSICS.md 14 #3"), std::string::npos);
+}
+
+TEST_F(ReproduceCommand, FiguresInThePaperLayout) {
+  if (access("/usr/bin/gnuplot", X_OK) != 0 && !std::getenv("SOILSWEEP_GNUPLOT")) GTEST_SKIP() << "no gnuplot";
+  const std::string doc = reproduce(Plant{}, "");
+  for (int n = 10; n <= 14; ++n) {
+    const fs::path png = dir_ / "fig" / ("figure-" + std::to_string(n) + ".png");
+    EXPECT_TRUE(fs::exists(png) && fs::file_size(png) > 1000) << png;
+    EXPECT_NE(doc.find("(fig/figure-" + std::to_string(n) + ".png)"), std::string::npos) << n;
+  }
+  // Figure 10: pre-compression 0.1 m, plate 0.2 m, 4 x 4 panels, POF across.
+  const std::string gp = slurp(dir_ / "fig" / "figure-10.gp");
+  EXPECT_NE(gp.find("set multiplot layout 4,4 rowsfirst"), std::string::npos);
+  EXPECT_NE(gp.find("SF 0.2, POF 0 N"), std::string::npos);
+  EXPECT_LT(gp.find("SF 0.2, POF -60 N"), gp.find("SF 0.4, POF 0 N"));
+  EXPECT_NE(doc.find("pre-compression 0.1 and 0.2 m and plate diameter 0.2 and 0.4 m"), std::string::npos);
+}
+
+TEST_F(ReproduceCommand, MissingDatabaseIsOneLineError) {
+  const Proc r = run("reproduce --db " + (dir_ / "nope.db").string() + " --out " + (dir_ / "doc.md").string());
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("--db " + (dir_ / "nope.db").string() + ": no such file"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "doc.md"));
+  EXPECT_FALSE(fs::exists(dir_ / "nope.db"));  // opened read-only: never created
+}
+
+}  // namespace
+}  // namespace soilsweep
