@@ -142,7 +142,8 @@ Fidelity fidelity_of(const Inputs& in) {
 }
 
 std::vector<std::string> likely_reasons(const fitting::Claim& c, const Fidelity& f, const Inputs& in) {
-  std::vector<std::string> out;
+  std::vector<std::pair<double, std::string>> out;  // (how far from the paper, hypothesis)
+  auto gap = [](double a, double b) { return a > 0 && b > 0 ? std::abs(std::log(a / b)) : 0.0; };
   const ClaimKind k = c.kind;
   const bool porosity = k == ClaimKind::porosity_trend || c.id == "range.porosity";
   const bool stiffness = k == ClaimKind::stiffness_trend || k == ClaimKind::plate_size || k == ClaimKind::field_match ||
@@ -151,83 +152,87 @@ std::vector<std::string> likely_reasons(const fitting::Claim& c, const Fidelity&
   const bool friction = contains(c.id, "friction");
   const bool shape = c.id == "range.n" || c.id == "range.n_above_one" || k == ClaimKind::fit_quality || k == ClaimKind::field_match;
   if (k == ClaimKind::field_match)
-    out.push_back("The grid's k and n differ from the paper's as a whole (see range.k and range.n): Eq. 6 then picks "
+    out.emplace_back(100.0, "Grid offset: the grid's k and n differ from the paper's as a whole (see range.k and range.n): Eq. 6 then picks "
                   "whichever soil has the field curve's area, not the paper's soil. Eq. 6 compares areas only; two "
                   "soils with different n can have equal areas (docs/fitting.md), so the L2 choice is listed beside it. "
                   "The depth range of the match is not printed in the paper (here 0 to " +
                   fmt("%.3g m", in.match.z_hi_m) + ").");
   if (!about(f.radius_m, f.paper_radius_m, 1e-9) || !about(f.plate_per_particle, f.paper_plate_per_particle, 0.05))
     if (stiffness || porosity)
-      out.push_back(fmt("Particle scale: the largest plate spans %.2g particle lengths (paper %.2g; sphere radius "
+      out.emplace_back(gap(f.plate_per_particle, f.paper_plate_per_particle), fmt("Particle scale: the largest plate spans %.2g particle lengths (paper %.2g; sphere radius "
                         "%.3g m, paper %.3g m). Few force chains carry the plate: the curve is noisy and the edge "
                         "effect the paper gives for its plate-size trend is larger.",
                         f.plate_per_particle, f.paper_plate_per_particle, f.radius_m, f.paper_radius_m) +
                     " Test: rerun a few grid points at the paper's radius on the paper box (presets/paper.textproto).");
   if (!about(f.box_per_plate, f.paper_box_per_plate, 0.05) && (stiffness || porosity))
-    out.push_back(fmt("Confinement: the box is %.2g plate diameters wide (paper %.2g). Side walls carry part of the "
+    out.emplace_back(gap(f.box_per_plate, f.paper_box_per_plate), fmt("Confinement: the box is %.2g plate diameters wide (paper %.2g). Side walls carry part of the "
                       "load and order the packing near them (a looser wall layer raises the porosity of a small box).",
                       f.box_per_plate, f.paper_box_per_plate) +
                   " Test: the same grid point in a box twice as wide (--set bed.box_length_x_m=... "
                   "--set bed.box_length_y_m=...).");
   if (!about(f.depth_per_plate, f.paper_depth_per_plate, 0.05) && stiffness)
-    out.push_back(fmt("Bed depth: the trimmed bed is %.2g plate diameters deep (paper %.2g). When the floor is "
+    out.emplace_back(gap(f.depth_per_plate, f.paper_depth_per_plate), fmt("Bed depth: the trimmed bed is %.2g plate diameters deep (paper %.2g). When the floor is "
                       "this close, the stress under the plate reaches it and the response stiffens with sinkage, "
                       "which raises n.",
                       f.depth_per_plate, f.paper_depth_per_plate) +
                   " Test: a deeper bed (--set bed.top_layer_height_m=...).");
   if (!about(f.travel_m, f.paper_travel_m, 0.05) && (stiffness || shape))
-    out.push_back(fmt("Sinkage range: the plate travels %.3g m (paper %.3g m), so k and n are fitted over the first "
+    out.emplace_back(gap(f.travel_m, f.paper_travel_m), fmt("Sinkage range: the plate travels %.3g m (paper %.3g m), so k and n are fitted over the first "
                       "part of the curve, where seating on the top particle layer dominates.",
                       f.travel_m, f.paper_travel_m) +
                   " Test: refit the paper-fidelity curves over the same shorter range (soilsweep fit --zmax).");
   if (!about(f.speed_m_s, f.paper_speed_m_s, 0.05) && stiffness)
-    out.push_back(fmt("Plate speed: %.3g m/s (paper %.3g m/s). Inertia and the rate-dependent damping add to the "
+    out.emplace_back(gap(f.speed_m_s, f.paper_speed_m_s), fmt("Plate speed: %.3g m/s (paper %.3g m/s). Inertia and the rate-dependent damping add to the "
                       "pressure.",
                       f.speed_m_s, f.paper_speed_m_s) +
                   " The speed-up study (bench/README.md) measured this on one coarse bed only. Test: rerun one grid "
                   "point at the paper speed.");
   if (!about(f.dt_fraction, f.paper_dt_fraction, 0.5) && (porosity || stiffness))
-    out.push_back(fmt("Time step: %.3g Rayleigh times (paper %.3g). Stability is not the question here: the step "
+    out.emplace_back(gap(f.dt_fraction, f.paper_dt_fraction), fmt("Time step: %.3g Rayleigh times (paper %.3g). Stability is not the question here: the step "
                       "size changes how the EEPA hysteresis and the damping dissipate energy during the fill and "
                       "settling, which sets the packing.",
                       f.dt_fraction, f.paper_dt_fraction) +
                   " Test: one grid point at half the step.");
   if (f.replicates < 2 && (k == ClaimKind::stiffness_trend || k == ClaimKind::porosity_trend || k == ClaimKind::plate_size))
-    out.push_back("One seed per grid point: the scatter from one random packing to the next enters every paired step, and "
+    out.emplace_back(0.01, "One seed per grid point: the scatter from one random packing to the next enters every paired step, and "
                   "a trend smaller than that scatter fails the sign-consistency rule. Test: add replicate seeds "
                   "(`seeds: [1, 2, 3]` in the sweep) and see whether the consistency rises.");
   if (porosity || friction || shape)
-    out.push_back(fmt("Triple-sphere spacing (PHYSICS.md 14 #12, not printed in the paper): s = %.3g r here. The "
+    out.emplace_back(0.0, fmt("Triple-sphere spacing (PHYSICS.md 14 #12, not printed in the paper): s = %.3g r here. The "
                       "spacing sets the particle's aspect ratio and how particles interlock, and therefore how they pack. "
                       "Test: s = 2 r (--set particle.sphere_spacing_m=2r).",
                       f.spacing_ratio));
   if (pull_off || porosity)
-    out.push_back("f0 on clump pairs (PHYSICS.md 14 #11, unconfirmed): the engine applies f0 per sphere contact, so two "
+    out.emplace_back(0.0, "f0 on clump pairs (PHYSICS.md 14 #11, unconfirmed): the engine applies f0 per sphere contact, so two "
                   "clumps touching at several spheres attract with a multiple of f0. If EDEM applies it per particle "
                   "pair, the adhesion here is stronger.");
   if (friction || pull_off)
-    out.push_back("Coulomb limit with f0 (PHYSICS.md 14 #5, unconfirmed): " + f.coulomb +
+    out.emplace_back(0.0, "Coulomb limit with f0 (PHYSICS.md 14 #5, unconfirmed): " + f.coulomb +
                   ". The other choice (EXCLUDING_PULL_OFF) lowers the friction available to adhesive contacts. Test: "
                   "--set material.coulomb_limit=EXCLUDING_PULL_OFF.");
   if (friction || stiffness)
-    out.push_back("Meaning of the tangential stiffness multiplier zeta (PHYSICS.md 14 #4, unconfirmed): " + f.tangential +
+    out.emplace_back(0.0, "Tangential stiffness multiplier zeta (PHYSICS.md 14 #4, unconfirmed): " + f.tangential +
                   ". Test: --set material.tangential_stiffness=ZETA_SECANT or MINDLIN.");
   if (porosity || k == ClaimKind::stiffness_trend)
-    out.push_back("Normal damping form (PHYSICS.md 14 #3, unconfirmed): " + f.damping +
+    out.emplace_back(0.0, "Normal damping form (PHYSICS.md 14 #3, unconfirmed): " + f.damping +
                   ". It changes how much energy settling and pre-compression dissipate. Test: "
                   "--set material.normal_damping=CONSTANT_K1.");
   if (k == ClaimKind::plate_size || contains(c.id, "pull_off_stiffens"))
-    out.push_back(std::string("Particle-plate EEPA parameters (PHYSICS.md 14 #14, not printed in the paper): ") +
+    out.emplace_back(0.0, std::string("Particle-plate EEPA parameters (PHYSICS.md 14 #14, not printed in the paper): ") +
                   (f.wall_same_as_particles ? "the same as particle-particle, so the plate attracts particles with f0 "
                                               "and its rim drags particles along. That is an edge effect whose share "
                                               "of the force grows as the plate gets smaller."
                                             : "set separately in the spec.") +
                   " Test: a plate without adhesion (wall.same_as_particles: false).");
   if (porosity)
-    out.push_back(fmt("Porosity definition (PHYSICS.md 14 #15): union-volume sampling at first contact; the mass-based "
+    out.emplace_back(0.0, fmt("Porosity definition (PHYSICS.md 14 #15): union-volume sampling at first contact; the mass-based "
                       "porosity of the same beds ranges from %.3f to %.3f. The paper does not say which it used.",
                       f.porosity_mass_min, f.porosity_mass_max));
-  return out;
+  // Most likely first: the largest set-up gaps, then the open details in PHYSICS.md order.
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<std::string> texts;
+  for (auto& o : out) texts.push_back(std::move(o.second));
+  return texts;
 }
 
 Cost cost_of(const Inputs& in) {

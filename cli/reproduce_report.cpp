@@ -1,5 +1,6 @@
 // The Markdown document of `soilsweep reproduce`. Every number is computed from Inputs (the
 // database) and the paper preset; the paper's own values come from fitting/paper_claims.hpp.
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -187,20 +188,41 @@ void field_match(const Inputs& in, std::string& md) {
   if (in.figures_made && !m.png.empty()) md += "![Figure 14](" + link(in, m.png) + ")\n\n";
 }
 
+// The title of a hypothesis: its text up to the first ':' or '('.
+std::string title_of(const std::string& h) {
+  const auto cut = h.find_first_of(":(");
+  std::string t = cut == std::string::npos ? h.substr(0, 40) : h.substr(0, cut);
+  while (!t.empty() && t.back() == ' ') t.pop_back();
+  return t;
+}
+
 void reasons(const Inputs& in, const Fidelity& fi, std::string& md) {
   md += "## 6. Differences and their likely reasons\n\n";
-  md += "These are hypotheses, not findings. Each names the quantity that differs from the paper's set-up (read from "
-        "the stored specs) or a detail the paper leaves open (PHYSICS.md section 14), and the run that would test "
-        "it.\n\n";
-  bool any = false;
+  md += "These are hypotheses, not findings. Each names a quantity of this sweep's set-up that differs from the "
+        "paper's (read from the stored specs), or a detail the paper leaves open (PHYSICS.md section 14), and the run "
+        "that would test it. For each claim that differs, the table lists them most likely first: the set-up "
+        "quantities by how far this sweep is from the paper in them (largest first), then the open details. The list "
+        "below the table gives each hypothesis once.\n\n";
+  std::vector<std::string> all;
+  std::string table = "| claim | found here | likely reasons |\n|---|---|---|\n";
   for (const auto& c : in.claims) {
     if (c.verdict != Verdict::differs) continue;
-    any = true;
-    md += "### `" + c.id + "`\n\nThe paper: " + c.paper + ". Found: " + c.found + ".\n\n";
-    for (const auto& r : likely_reasons(c, fi, in)) md += "- " + r + "\n";
-    md += "\n";
+    std::string ids;
+    for (const auto& r : likely_reasons(c, fi, in)) {
+      auto it = std::find(all.begin(), all.end(), r);
+      if (it == all.end()) it = all.insert(all.end(), r);
+      const int h = static_cast<int>(it - all.begin()) + 1;
+      ids += (ids.empty() ? "" : ", ") + f("H%d %s", h, title_of(r).c_str());
+    }
+    table += "| `" + c.id + "` | " + c.found + " | " + ids + " |\n";
   }
-  if (!any) md += "No claim differs.\n\n";
+  if (all.empty()) {
+    md += "No claim differs.\n\n";
+    return;
+  }
+  md += table + "\n";
+  for (std::size_t i = 0; i < all.size(); ++i) md += f("- **H%zu.** ", i + 1) + all[i] + "\n";
+  md += "\n";
 }
 
 void cost(const Inputs& in, std::string& md) {
@@ -256,6 +278,14 @@ std::string render_report(const Inputs& in) {
         "the database `" + fs::path(in.db_path).filename().string() + "` (sweep finished " + utc(in.sweep_finished_at) +
         "). Every number here is computed from that database; the paper's values are quoted from its text. "
         "Regenerate with:\n\n```\n" + in.command + "\n```\n\n";
+  int gaps = 0;
+  std::string which;
+  for (const auto& r : fi.rows)
+    if (r.differs()) which += std::string(gaps++ ? ", " : "") + r.what;
+  md += gaps == 0 ? std::string("The sweep runs at the paper preset's fidelity (section 1).\n\n")
+                  : f("**Fidelity:** %d of %zu set-up quantities differ from the paper preset (", gaps, fi.rows.size()) +
+                        which + "; section 1). A difference below may come from these rather than from soilsweep's "
+                        "physics (section 6).\n\n";
   summary(in, md);
   fidelity(in, fi, md);
   figures(in, md);

@@ -237,8 +237,10 @@ TEST_F(ReproduceCommand, PaperTrendsAgreeRangesAndSelectionAreThePlantedOnes) {
   EXPECT_NE(doc.find("| sphere radius | 0.01 m | 0.01 m | same |"), std::string::npos);
   EXPECT_NE(doc.find("| sphere-steps per second | | 2.5e+06 |"), std::string::npos);
   EXPECT_NE(doc.find("soilsweep reproduce --db "), std::string::npos);
-  // No difference, so no reasons section entries.
-  EXPECT_EQ(doc.find("### `trend."), std::string::npos);
+  // Reasons are listed for the claims that differ only.
+  const std::string reasons = doc.substr(doc.find("## 6."));
+  EXPECT_EQ(row_of(reasons, "trend.precompression_stiffens"), "");
+  EXPECT_NE(row_of(reasons, "range.porosity"), "");
 }
 
 TEST_F(ReproduceCommand, ReversedTrendsDifferWithReasons) {
@@ -262,7 +264,7 @@ TEST_F(ReproduceCommand, ReversedTrendsDifferWithReasons) {
   EXPECT_EQ(verdict(doc, "match.eq6_selects_table4"), "differs");
   // Each difference has its section with hypotheses (the paper preset itself: no fidelity gap, but
   // the unconfirmed PHYSICS.md choices are listed).
-  EXPECT_NE(doc.find("### `trend.precompression_stiffens`"), std::string::npos);
+  EXPECT_NE(row_of(doc.substr(doc.find("## 6.")), "trend.precompression_stiffens").find("H"), std::string::npos);
   EXPECT_NE(doc.find("PHYSICS.md 14 #3"), std::string::npos);
 }
 
