@@ -13,3 +13,7 @@ target_link_libraries(curve_bench PRIVATE soilsweep_scheduler soilsweep_curve_ke
 
 # Service: scheduler overhead per job and jobs/s with 8 workers (bench/service/).
 add_subdirectory(service)
+
+# Bed reuse of a finished sweep from its database (issue 8 item 4; bench/README.md "Bed reuse").
+add_executable(reuse_report reuse_report.cpp)
+target_link_libraries(reuse_report PRIVATE soilsweep_db soilsweep_proto soilsweep_flags)
