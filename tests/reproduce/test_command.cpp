@@ -284,6 +284,31 @@ TEST_F(ReproduceCommand, FiguresInThePaperLayout) {
   EXPECT_NE(doc.find("pre-compression 0.1 and 0.2 m and plate diameter 0.2 and 0.4 m"), std::string::npos);
 }
 
+TEST_F(ReproduceCommand, SeveralSweepsNeedSweepName) {
+  const fs::path db = write_database(dir_, planted_soils(Plant{}));
+  {
+    auto d = db::Database::open(db.string());
+    db::NewJob j;
+    j.job_key = "other-job";
+    j.spec_text = "name: \"x\"";
+    j.engine_version = "test";
+    db::submit_sweep(d, db::SweepRow{"other", "", "", ""}, {j}, 5.0);
+  }
+  const std::string out = (dir_ / "doc.md").string();
+  const Proc r = run("reproduce --db " + db.string() + " --out " + out + " --no-figures");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("several sweeps (planted, other): choose one with --sweep NAME"), std::string::npos) << r.err;
+  const Proc none = run("reproduce --db " + db.string() + " --sweep nosuch --out " + out + " --no-figures");
+  EXPECT_EQ(none.rc, 1);
+  EXPECT_NE(none.err.find("no sweep named 'nosuch'"), std::string::npos) << none.err;
+  const Proc empty = run("reproduce --db " + db.string() + " --sweep other --out " + out + " --no-figures");
+  EXPECT_EQ(empty.rc, 1);
+  EXPECT_NE(empty.err.find("sweep 'other' has no result with a fit"), std::string::npos) << empty.err;
+  const Proc ok = run("reproduce --db " + db.string() + " --sweep planted --out " + out + " --no-figures");
+  EXPECT_EQ(ok.rc, 0) << ok.err;
+  EXPECT_NE(slurp(out).find("--sweep planted"), std::string::npos);
+}
+
 TEST_F(ReproduceCommand, MissingDatabaseIsOneLineError) {
   const Proc r = run("reproduce --db " + (dir_ / "nope.db").string() + " --out " + (dir_ / "doc.md").string());
   EXPECT_NE(r.rc, 0);

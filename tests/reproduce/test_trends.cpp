@@ -105,6 +105,18 @@ TEST(PaperClaims, VerdictsFollowThePlantedSigns) {
   EXPECT_EQ(claim(reversed, "trend.pull_off_porosity_step").verdict, Verdict::differs);
 }
 
+TEST(PaperClaims, OnePlateOrNoZeroPullOffIsNotTestable) {
+  std::vector<GridSoil> g;
+  for (const auto& s : grid(0.02, 0.3, 0.2, 0.1, 0.01, -0.02))
+    if (s.value(GridAxis::diameter) == 0.4 && s.value(GridAxis::pull_off) != 0) g.push_back(s);
+  const auto c = trend_claims(g, 0.05);
+  EXPECT_EQ(claim(c, "trend.small_plate_stiffer").verdict, Verdict::untestable);
+  EXPECT_EQ(claim(c, "trend.plate_exception_at_zero_pull_off").verdict, Verdict::untestable);
+  EXPECT_EQ(claim(c, "trend.pull_off_porosity_step").verdict, Verdict::untestable);
+  EXPECT_EQ(claim(c, "trend.pull_off_stiffens").verdict, Verdict::agrees);  // -30 -> -60 N still steps
+  EXPECT_EQ(claim(field_match_claims(g, std::nullopt), "match.eq6_selects_table4").verdict, Verdict::untestable);
+}
+
 TEST(PaperClaims, RangesAndTheNearestGridPoint) {
   auto g = grid(0, 0, 0, 0, 0.01, -0.02);
   g[5].n = 1.2;
