@@ -7,7 +7,12 @@
 # plus seeds 2 and 3 at 0.1 m/s / 0.25 (the seed-to-seed scatter of k and n, for scale).
 # Reference: 0.025 m/s and 0.06 (the paper's choice). Prints a markdown table and the fastest setting
 # whose k and n differ from the reference by less than 2 %. Runs JOBS (2) runs at a time, 1 thread each.
-# Environment: BUILD (build dir, default build-perf), OUT (results dir, default BUILD/study), SCALE (0.6), JOBS.
+# FIXED_BED=1: the bed is prepared once (at 0.06, by the reference run) and kept (bed reuse); every
+# other seed-1 run starts from that same pre-compressed bed and only the penetration runs at its speed
+# and time-step fraction (numerics.penetration_rayleigh_fraction), so the differences are the
+# setting's alone, not a different bed's. Without it each setting settles its own bed.
+# Environment: BUILD (build dir, default build-perf), OUT (results dir, default BUILD/study), SCALE (0.6), JOBS,
+# FIXED_BED.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BUILD=${BUILD:-$ROOT/build-perf}
@@ -18,15 +23,21 @@ mkdir -p "$OUT"
 [ -f "$BUILD/CMakeCache.txt" ] || cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j2 --target speedup_study >/dev/null
 EXE=$BUILD/bench/speedup_study
-echo "speed-up study: $(date -u +%FT%TZ), $(nproc) cores, load $(cut -d' ' -f1 /proc/loadavg), scale $SCALE" | tee "$OUT/header.txt"
-export OUT EXE SCALE
+echo "speed-up study: $(date -u +%FT%TZ), $(nproc) cores, load $(cut -d' ' -f1 /proc/loadavg), scale $SCALE, fixed bed ${FIXED_BED:-0}" | tee "$OUT/header.txt"
+FIXED=""
+if [ "${FIXED_BED:-0}" = 1 ]; then
+  FIXED="--fixed-bed $OUT/beds"
+  f="$OUT/run_0.025_0.06_1.tsv"  # the reference prepares the bed before the others start
+  [ -s "$f" ] || { "$EXE" --speed 0.025 --fraction 0.06 --seed 1 --scale "$SCALE" --threads 1 $FIXED >"$f.tmp" 2>"$f.err" && mv "$f.tmp" "$f"; }
+fi
+export OUT EXE SCALE FIXED
 {
   for v in 0.025 0.05 0.1; do for f in 0.06 0.15 0.25; do echo "$v $f 1"; done; done
   echo "0.1 0.25 2"
   echo "0.1 0.25 3"
 } | xargs -P "$JOBS" -L 1 sh -c '
   f="$OUT/run_$1_$2_$3.tsv"
-  [ -s "$f" ] || { "$EXE" --speed "$1" --fraction "$2" --seed "$3" --scale "$SCALE" --threads 1 >"$f.tmp" 2>"$f.err" && mv "$f.tmp" "$f"; }
+  [ -s "$f" ] || { "$EXE" --speed "$1" --fraction "$2" --seed "$3" --scale "$SCALE" --threads 1 $FIXED >"$f.tmp" 2>"$f.err" && mv "$f.tmp" "$f"; }
 ' sh || true
 
 # table: deviations from the reference (0.025 m/s, 0.06), cost relative to it, the choice

@@ -3,7 +3,10 @@
 // p = k z^n (paper Eq. 5). Prints one tab-separated line:
 //   speed_m_s fraction seed dt_s k n k_se n_se r2 porosity porosity_se inertial_number p_end_pa
 //   sinkage_m spheres steps sphere_steps wall_s
-//   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T]
+//   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T] [--fixed-bed DIR]
+// --fixed-bed DIR: the bed (fill, settle, pre-compression) is prepared once at 6 % of the Rayleigh
+// time and kept in DIR (bed reuse); every run then starts from that same bed and only the
+// penetration runs at --fraction (numerics.penetration_rayleigh_fraction) and --speed.
 // --scale X multiplies the box lengths, the bed height, the pre-compression, the plate diameter and
 // the sinkage (plate travel) of the preset by X (particles keep their size); the study uses 0.6.
 // Inertial number at the end of penetration: I = gamma_dot d / sqrt(p / rho) with gamma_dot = v / D
@@ -13,7 +16,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <cstdlib>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -26,11 +33,35 @@
 
 using namespace soilsweep;
 
+namespace {
+// Prepared beds as files in one directory (the study's fixed bed).
+class DirStore final : public dem::BedStore {
+ public:
+  explicit DirStore(std::string dir) : dir_(std::move(dir)) { std::filesystem::create_directories(dir_); }
+  bool load(const std::string& key, std::string& bytes) override {
+    std::ifstream f(dir_ + "/" + key + ".bed", std::ios::binary);
+    if (!f) return false;
+    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    return true;
+  }
+  void store(const std::string& key, const std::string& bytes) override {
+    const std::string tmp = dir_ + "/" + key + ".bed.tmp";
+    std::ofstream(tmp, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    std::filesystem::rename(tmp, dir_ + "/" + key + ".bed");
+  }
+  void discard(const std::string& key) override { std::filesystem::remove(dir_ + "/" + key + ".bed"); }
+
+ private:
+  std::string dir_;
+};
+}  // namespace
+
 int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::warn);
   double speed = 0.1, fraction = 0.15, scale = 0.6;
   int threads = 1;
   std::uint64_t seed = 1;
+  std::string fixed_bed;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -39,6 +70,7 @@ int main(int argc, char** argv) {
     else if (k == "--seed") seed = std::strtoull(v, nullptr, 10);
     else if (k == "--scale") scale = std::atof(v);
     else if (k == "--threads") threads = std::atoi(v);
+    else if (k == "--fixed-bed") fixed_bed = v;
     else { std::fprintf(stderr, "speedup_study: unknown option %s\n", k.c_str()); return 2; }
   }
   try {
@@ -63,7 +95,21 @@ int main(int argc, char** argv) {
     // (6 % included), which trips the engine's default blow-up guard (0.5); the guard, not the
     // physics, is relaxed here.
     c.numerics.max_overlap_fraction = 0.9;
-    const dem::Result r = dem::run_bevameter(c);
+    dem::Control ctl;
+    std::unique_ptr<DirStore> store;
+    dem::BedReuse reuse;
+    if (!fixed_bed.empty()) {
+      c.numerics.rayleigh_fraction = 0.06;  // the bed's step, the same for every run
+      c.numerics.penetration_rayleigh_fraction = fraction;
+      store = std::make_unique<DirStore>(fixed_bed);
+      const std::string key = "study-seed" + std::to_string(seed) + "-scale" + std::to_string(scale) + "-threads" +
+                              std::to_string(threads);
+      reuse.store = store.get();
+      reuse.settled_key = key + "-settled";
+      reuse.precompressed_key = c.bed.precompression_m > 0 ? key + "-precompressed" : "";
+      ctl.beds = &reuse;
+    }
+    const dem::Result r = dem::run_bevameter(c, ctl);
     std::vector<double> z, p;
     double zmax = 0;
     for (const auto& s : r.trace) zmax = std::max(zmax, s.sinkage_m);

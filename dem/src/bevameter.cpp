@@ -368,6 +368,12 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
 
   // ---- penetration ----------------------------------------------------------------------------
   run.set_stage(Stage::Penetrate);
+  if (const double dtp = penetration_time_step(cfg); dtp != w.dt()) {
+    spdlog::info("penetration time step {:.4g} s (bed {:.4g} s)", dtp, w.dt());
+    w.set_dt(dtp);
+    run.save_steps = std::max<std::int64_t>(1, std::llround(cfg.bevameter.save_interval_s / dtp));
+    res.dt_s = dtp;
+  }
   const auto tpen = Clock::now();
   const double R = 0.5 * cfg.bevameter.diameter_m, area = M_PI * R * R;
   const double cx = 0.5 * Lx, cy = 0.5 * Ly;
@@ -436,7 +442,7 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
   res.spheres = static_cast<std::int64_t>(w.num_spheres());
   res.particles = static_cast<std::int64_t>(w.num_bodies());
   res.steps = w.steps();
-  res.dt_s = dt;
+  if (res.dt_s == 0) res.dt_s = dt;
   res.wall_s = seconds_since(t_run);
   res.sphere_steps = run.sphere_steps;
   res.sphere_steps_per_s = res.wall_s > 0 ? static_cast<double>(run.sphere_steps) / res.wall_s : 0;

@@ -72,6 +72,12 @@ double max_stable_time_step(const Config& cfg) {
   return 0.5 * t;
 }
 
+double penetration_time_step(const Config& cfg) {
+  if (cfg.numerics.penetration_rayleigh_fraction > 0)
+    return cfg.numerics.penetration_rayleigh_fraction * 2.0 * max_stable_time_step(cfg);
+  return time_step(cfg);
+}
+
 double time_step(const Config& cfg) {
   if (cfg.numerics.time_step_s > 0) return cfg.numerics.time_step_s;
   return cfg.numerics.rayleigh_fraction * 2.0 * max_stable_time_step(cfg);
@@ -125,6 +131,8 @@ void validate(const Config& cfg) {
   if (dt > lim)
     throw Error("numerics.time_step_s: " + std::to_string(dt) + " s is above the stability limit " +
                 std::to_string(lim) + " s (0.5 x Rayleigh time of the smallest capped sphere)");
+  require(n.penetration_rayleigh_fraction >= 0 && n.penetration_rayleigh_fraction <= 0.5,
+          "numerics.penetration_rayleigh_fraction", "must be in [0, 0.5] (0 = the bed's step; 0.5 = stability limit)");
   require(cfg.gravity_m_s2 >= 0, "gravity_m_s2", "must be >= 0");
 }
 

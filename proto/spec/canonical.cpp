@@ -38,6 +38,7 @@ BedKeys bed_keys(const v1::SimSpec& s, int threads, const std::string& engine_ve
   b.mutable_bed()->clear_porosity_region_fraction();  // the porosity probe runs at first plate contact
   b.mutable_bed()->clear_porosity_samples();
   b.mutable_numerics()->set_threads(b.numerics().threads() > 0 ? b.numerics().threads() : threads);
+  b.mutable_numerics()->clear_penetration_rayleigh_fraction();  // the plate stage's own step
   const double pre = b.bed().precompression_m(), speed = b.bed().compression_speed_m_s();
   b.mutable_bed()->clear_precompression_m();
   b.mutable_bed()->clear_compression_speed_m_s();

@@ -169,6 +169,9 @@ void validate(const v1::SimSpec& s, const std::string& where) {
     c.fail("numerics.rayleigh_fraction", n.rayleigh_fraction(),
            "in (0, " + num(kMaxRayleighFraction) + "] (stability limit)");
   }
+  if (n.penetration_rayleigh_fraction() < 0 || n.penetration_rayleigh_fraction() > kMaxRayleighFraction)
+    c.fail("numerics.penetration_rayleigh_fraction", n.penetration_rayleigh_fraction(),
+           "in [0, " + num(kMaxRayleighFraction) + "] (0 = the bed's step; stability limit)");
   if (n.threads() < 0) c.fail("numerics.threads", n.threads(), ">= 0 (0 = all cores)");
   c.positive("numerics.skin_m", n.skin_m(), "neighbour-list skin, m");
   c.in_open_closed("numerics.max_overlap_fraction", n.max_overlap_fraction(), 0, 1, "blow-up guard, overlap / radius");

@@ -206,6 +206,16 @@ TEST(BedReuse, RunsFromPreparedBedsEqualIndependentRuns) {
   EXPECT_EQ(after_damage.reused_bed, "none");
   expect_same_result(independent, after_damage);
   EXPECT_EQ(store.beds.count(pk), 1u);
+
+  // the plate stage may take its own (larger) step from the same bed: the bed is reused, the step
+  // changes at first plate motion only, and fewer steps are needed for the same stroke
+  v1::SimSpec fast = tiny(0.02, 0.08);
+  fast.mutable_numerics()->set_penetration_rayleigh_fraction(0.2);
+  const Result pen = run(fast, &store);
+  EXPECT_EQ(pen.reused_bed, "precompressed");
+  EXPECT_DOUBLE_EQ(pen.dt_s, 0.2 * spec::rayleigh_time_s(fast));
+  EXPECT_LT(pen.steps, independent.steps);
+  ASSERT_EQ(pen.trace.size(), independent.trace.size());
 }
 
 TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {
@@ -217,6 +227,9 @@ TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {
   EXPECT_EQ(k(a).settled, k(tiny(0.01, 0.08)).settled);
   EXPECT_NE(k(a).precompressed, k(tiny(0.01, 0.08)).precompressed);
   EXPECT_TRUE(k(tiny(0, 0.08)).precompressed.empty());
+  v1::SimSpec pen = a;  // the plate stage's own step does not change the bed
+  pen.mutable_numerics()->set_penetration_rayleigh_fraction(0.2);
+  EXPECT_EQ(k(a).precompressed, k(pen).precompressed);
   // material, seed, engine and (for numerics.threads = 0) the worker's threads all enter
   v1::SimSpec b = a;
   b.mutable_material()->set_static_friction(0.2);

@@ -122,6 +122,9 @@ struct Numerics {
   double skin_m = 0.0;                    // neighbour-list skin; 0 = 0.1 * smallest sphere radius
   double max_overlap_fraction = 0.5;      // blow-up guard: stop when overlap / radius exceeds this
   double max_speed_m_s = 50.0;            // blow-up guard: stop when a particle is faster than this
+  // Time step of the penetration stage as a fraction of the Rayleigh time; 0 = the bed's step. The
+  // bed (and its reuse key) keeps the preparation step; the plate stage may take a larger one.
+  double penetration_rayleigh_fraction = 0.0;
 };
 
 struct Output {
@@ -149,6 +152,8 @@ double smallest_sphere_radius(const Config& cfg);
 double max_stable_time_step(const Config& cfg);
 // The time step a run of cfg uses (given, or fraction of the Rayleigh time).
 double time_step(const Config& cfg);
+// The step of the penetration stage: penetration_rayleigh_fraction x Rayleigh time, or time_step().
+double penetration_time_step(const Config& cfg);
 // Throws dem::Error naming the field when cfg cannot be run (including dt above the limit).
 void validate(const Config& cfg);
 
