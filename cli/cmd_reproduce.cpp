@@ -33,6 +33,7 @@ using fitting::GridAxis;
 struct Args {
   std::string db, sweep, out = "docs/reproduction.md", figures = "docs/reproduction", preset = "paper";
   double zmax = 0.1;
+  int job_threads = 0;
   bool no_figures = false;
 };
 
@@ -258,6 +259,10 @@ void register_reproduce(CLI::App& app) {
   cmd->add_option("--zmax", a->zmax, "Deepest sinkage of the Figure 14 match, m (capped at the shallowest fit)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--job-threads", a->job_threads,
+                  "Threads each job ran with where its spec says numerics.threads = 0 (the workers' --threads), for the "
+                  "per-core rate")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-figures", a->no_figures, "Write the document without making the figures");
   cmd->callback([a] {
     Inputs in;
@@ -265,6 +270,7 @@ void register_reproduce(CLI::App& app) {
     in.out_path = a->out;
     in.figures_dir = a->figures;
     in.paper_preset_name = a->preset;
+    in.job_threads = a->job_threads;
     load(*a, in);
     try {
       in.paper_preset = spec::load_sim_spec(a->preset);
@@ -274,6 +280,8 @@ void register_reproduce(CLI::App& app) {
     in.command = "soilsweep reproduce --db " + shell_word(a->db) + " --sweep " + shell_word(in.sweep) + " --out " +
                  shell_word(a->out) + " --figures " + shell_word(a->figures);
     if (a->preset != "paper") in.command += " --paper-preset " + shell_word(a->preset);
+    if (a->job_threads > 0) in.command += " --job-threads " + std::to_string(a->job_threads);
+    if (a->zmax != 0.1) in.command += " --zmax " + shell_word(std::to_string(a->zmax));
     plan_figures(in);
     field_match(in, a->zmax);
     in.claims = fitting::range_claims(in.results);

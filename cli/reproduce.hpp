@@ -56,6 +56,7 @@ struct FieldMatch {
 struct Inputs {
   std::string db_path, sweep, out_path, figures_dir, paper_preset_name;
   std::string command;  // the one command that regenerates the document
+  int job_threads = 0;  // --job-threads: threads per job where the specs say 0 (the worker's --threads); 0 = unknown
   int total_jobs = 0, failed_jobs = 0, unfinished_jobs = 0;
   double sweep_created_at = 0, sweep_finished_at = 0;
   std::vector<Job> jobs;                   // results of the sweep

@@ -243,8 +243,8 @@ Cost cost_of(const Inputs& in) {
   const v1::SimSpec& s = in.jobs.front().spec;
   c.threads_per_job = s.numerics().threads();
   if (c.threads_per_job <= 0) {
-    c.threads_known = false;
-    c.threads_per_job = 1;
+    c.threads_known = in.job_threads > 0;
+    c.threads_per_job = in.job_threads > 0 ? in.job_threads : 1;
   }
   double ratio_sum = 0;
   for (const auto& j : in.jobs) {

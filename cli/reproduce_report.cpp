@@ -90,6 +90,8 @@ void fidelity(const Inputs& in, const Fidelity& fi, std::string& md) {
   md += f("| largest plate / particle length | %.3g | %.3g | |\n", fi.plate_per_particle, fi.paper_plate_per_particle);
   md += f("| box width / largest plate | %.3g | %.3g | |\n", fi.box_per_plate, fi.paper_box_per_plate);
   md += f("| trimmed bed height / largest plate | %.3g | %.3g | |\n\n", fi.depth_per_plate, fi.paper_depth_per_plate);
+  md += "The catalogue itself (porosity, k, n with intervals, R^2 of every soil): `soilsweep query --db " +
+        fs::path(in.db_path).filename().string() + " --sweep " + in.sweep + "` (`--csv` or `--json`).\n\n";
 }
 
 void figures(const Inputs& in, std::string& md) {
@@ -229,7 +231,7 @@ void cost(const Inputs& in, std::string& md) {
   const Cost c = cost_of(in);
   md += "## 7. Cost\n\n";
   md += f("Measured from the results table: %d jobs on %d worker(s), %d thread(s) per job%s.\n\n", c.jobs, c.workers,
-          c.threads_per_job, c.threads_known ? "" : " (numerics.threads = 0: the worker's --threads; assumed 1)");
+          c.threads_per_job, c.threads_known ? "" : " (numerics.threads = 0, i.e. the worker's --threads, not stored: assumed 1; give --job-threads)");
   md += "| per job | mean | median | min | max |\n|---|---|---|---|---|\n";
   md += f("| wall time | %s | %s | %s | %s |\n", hours(c.wall_mean_s).c_str(), hours(c.wall_median_s).c_str(),
           hours(c.wall_min_s).c_str(), hours(c.wall_max_s).c_str());

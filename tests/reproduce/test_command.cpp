@@ -237,6 +237,16 @@ TEST_F(ReproduceCommand, PaperTrendsAgreeRangesAndSelectionAreThePlantedOnes) {
   EXPECT_NE(doc.find("| sphere radius | 0.01 m | 0.01 m | same |"), std::string::npos);
   EXPECT_NE(doc.find("| sphere-steps per second | | 2.5e+06 |"), std::string::npos);
   EXPECT_NE(doc.find("soilsweep reproduce --db "), std::string::npos);
+  EXPECT_NE(doc.find("1 thread(s) per job (numerics.threads = 0"), std::string::npos);  // the paper preset says 0
+  // Same database, same document (no clock in it).
+  const Proc again = run("reproduce --db " + (dir_ / "soils.db").string() + " --out " + (dir_ / "doc.md").string() +
+                         " --figures " + (dir_ / "fig").string() + " --no-figures");
+  EXPECT_EQ(again.rc, 0) << again.err;
+  EXPECT_TRUE(slurp(dir_ / "doc.md") == doc);
+  const Proc four = run("reproduce --db " + (dir_ / "soils.db").string() + " --out " + (dir_ / "four.md").string() +
+                        " --no-figures --job-threads 4");
+  EXPECT_EQ(four.rc, 0) << four.err;
+  EXPECT_NE(slurp(dir_ / "four.md").find("4 thread(s) per job."), std::string::npos);
   // Reasons are listed for the claims that differ only.
   const std::string reasons = doc.substr(doc.find("## 6."));
   EXPECT_EQ(row_of(reasons, "trend.precompression_stiffens"), "");
