@@ -18,6 +18,8 @@ add_executable(soilsweep
   cmd_export.cpp
   cmd_diagnose.cpp
   cmd_diagnose_sim.cpp
+  cmd_diagnose_sizes.cpp
+  cmd_diagnose_extend.cpp
   cmd_fit.cpp
   cmd_match.cpp
   cmd_plot.cpp

@@ -80,8 +80,9 @@ void print_text(const dg::Diagnosis& d, const dg::SimulationReport& sim, const d
     std::printf("simulation: %s\n", sim.reason.c_str());
   }
   for (const auto& r : gain.rows)
-    std::printf("gain %s (%s): RMSE ln p %.4g -> %.4g, Eq. 6 %.4g -> %.4g (job %s)\n", r.effect.c_str(),
-                r.extension.c_str(), r.rmse_lnp_before, r.rmse_lnp_after, r.eq6_before, r.eq6_after, r.job.c_str());
+    std::printf("gain %s (%s): RMSE ln p %.4g -> %.4g, Eq. 6 %.4g -> %.4g (job %s); held-out plate %.3g m: "
+                "RMSE ln p %.4g -> %.4g\n", r.effect.c_str(), r.extension.c_str(), r.rmse_lnp_before, r.rmse_lnp_after,
+                r.eq6_before, r.eq6_after, r.job.c_str(), r.heldout_diameter_m, r.heldout_before, r.heldout_after);
   if (!gain.evaluated && !gain.reason.empty()) std::printf("gain: %s\n", gain.reason.c_str());
   for (const auto& n : gain.notes) std::printf("note: %s\n", n.c_str());
 }
@@ -102,7 +103,7 @@ void register_diagnose(CLI::App& app) {
   cmd->add_option("--report", a->report, "Also write a Markdown report to this file");
   cmd->callback([a] {
     const std::vector<dg::Trial> trials = read_trials(a->files);
-    const dg::Diagnosis d = dg::diagnose_measured(trials);
+    dg::Diagnosis d = dg::diagnose_measured(trials);
     dg::SimulationReport sim;
     dg::GainReport gain;
     gain.mode = a->extend;

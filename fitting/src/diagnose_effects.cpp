@@ -339,4 +339,67 @@ Effect detect_outliers(const Diagnosis& d, const Options& opt) {
 }
 
 }  // namespace detail
+
+Effect size_effect(const std::string& id, const std::vector<SizeSeries>& series, const SizeContext& ctx) {
+  const bool grain = id == "particle_scale";
+  Effect e = detail::not_evaluable(id, "");
+  e.evidence.clear();
+  const SizeSeries* pick = nullptr;
+  for (const auto& s : series) {
+    if (s.points.size() < 2) continue;
+    if (!pick || (s.contains_best_match && !pick->contains_best_match) ||
+        (s.contains_best_match == pick->contains_best_match && s.points.size() > pick->points.size()))
+      pick = &s;
+  }
+  e.evidence.push_back({"soils", ctx.soils});
+  e.evidence.push_back({grain ? "sphere_radii_m" : "box_sides_m", ctx.sizes_m});
+  const std::string what = grain ? "grain" : "box";
+  if (!pick) {
+    e.evidence.push_back({"status", std::string("not evaluable: needs simulated results at two or more ") + what +
+                                        " sizes of otherwise identical soils (the database holds no " + what +
+                                        "-size series)"});
+    return e;
+  }
+  if (ctx.measured_trials < 2 || !(ctx.measured_sd_ln_p > 0)) {
+    e.evidence.push_back({"status", std::string("not evaluable: the measured resolution needs >= 2 trials on the matched plate")});
+    return e;
+  }
+  e.evaluable = true;
+  std::vector<SizePoint> pts = pick->points;
+  // Most converged first: finest grains, largest boxes.
+  std::sort(pts.begin(), pts.end(), [&](const SizePoint& a, const SizePoint& b) {
+    return grain ? a.size_m < b.size_m : a.size_m > b.size_m;
+  });
+  const double change = std::abs(pts[0].ln_p_ref - pts[1].ln_p_ref);
+  const double resolution = 1.96 * ctx.measured_sd_ln_p / std::sqrt(static_cast<double>(ctx.measured_trials));
+  std::vector<double> x, y, sizes, ratios, lps;
+  for (const auto& p : pts) {
+    x.push_back(std::log(p.size_m));
+    y.push_back(p.ln_p_ref);
+    sizes.push_back(p.size_m);
+    ratios.push_back(p.ratio);
+    lps.push_back(p.ln_p_ref);
+  }
+  const LinReg reg = linear_regression(x, y);
+  e.evidence.push_back({"series", pick->label});
+  e.evidence.push_back({"series_holds_best_match", pick->contains_best_match});
+  e.evidence.push_back({"plate_diameter_m", pick->plate_diameter_m});
+  e.evidence.push_back({"z_ref_m", ctx.z_ref_m});
+  e.evidence.push_back({grain ? "series_sphere_radii_m" : "series_box_sides_m", sizes});
+  e.evidence.push_back({grain ? "plate_to_grain_diameter_ratios" : "box_to_plate_ratios", ratios});
+  e.evidence.push_back({"ln_p_ref", lps});
+  e.evidence.push_back({"ln_p_change_two_most_converged", change});
+  e.evidence.push_back({"measured_resolution_ln_p", resolution});
+  e.evidence.push_back({"rule", std::string("detected when the two ") + (grain ? "finest grain sizes" : "largest boxes") +
+                                    " differ at z_ref by more than 1.96 x measured sd / sqrt(trials)"});
+  e.parameters.push_back({grain ? "grain_size_exponent" : "box_size_exponent", reg.ok ? reg.c1 : std::numeric_limits<double>::quiet_NaN(), 0, 0, false});
+  e.parameters.push_back({grain ? "plate_to_grain_ratio_finest" : "box_to_plate_ratio_largest", pts[0].ratio, 0, 0, false});
+  e.parameters.push_back({"ln_p_change", change, 0, 0, false});
+  e.detected = change > resolution;
+  e.gain_metric = "rmse_ln_p_vs_measured";
+  e.error_before = pts.back().rmse_lnp;  // least converged (coarsest grains / smallest box)
+  e.error_after = pts.front().rmse_lnp;
+  return e;
+}
+
 }  // namespace soilsweep::fitting::diagnose

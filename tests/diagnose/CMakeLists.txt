@@ -6,8 +6,10 @@ target_compile_definitions(diagnose_synth PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_executable(diagnose_tests
   test_detectors.cpp
   test_cli.cpp
+  test_sizes.cpp
 )
-target_link_libraries(diagnose_tests PRIVATE diagnose_synth soilsweep_diagnose soilsweep_flags GTest::gtest_main)
+target_link_libraries(diagnose_tests PRIVATE diagnose_synth soilsweep_diagnose soilsweep_db soilsweep_spec soilsweep_proto
+                      soilsweep_flags GTest::gtest_main)
 target_compile_definitions(diagnose_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(diagnose_tests soilsweep)
 gtest_discover_tests(diagnose_tests DISCOVERY_TIMEOUT 60)
@@ -17,3 +19,4 @@ add_executable(diagnose_study test_study.cpp)
 target_link_libraries(diagnose_study PRIVATE diagnose_synth soilsweep_diagnose soilsweep_flags GTest::gtest_main)
 target_compile_definitions(diagnose_study PRIVATE ${SOILSWEEP_TEST_DEFS})
 gtest_discover_tests(diagnose_study DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+

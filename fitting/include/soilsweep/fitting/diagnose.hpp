@@ -135,6 +135,9 @@ struct GainRow {
   std::string effect, extension, spec_name, job;
   double rmse_lnp_before = 0, rmse_lnp_after = 0;  // against the measured curve, shared range
   double eq6_before = 0, eq6_after = 0;            // relative Eq. 6 difference
+  // The same metric on the held-out (smallest) plate, never used to choose or build the specs; NaN
+  // with one plate size.
+  double heldout_diameter_m = std::numeric_limits<double>::quiet_NaN();
   double heldout_before = std::numeric_limits<double>::quiet_NaN();
   double heldout_after = std::numeric_limits<double>::quiet_NaN();
 };
@@ -159,5 +162,34 @@ double wong_unload_p(const UnloadBranch& b, double z_m, double k0, double au);
 
 // The measured-data half: detectors on the trials alone.
 Diagnosis diagnose_measured(const std::vector<Trial>& trials, const Options& opt = {});
+
+// ---- simulation-side size detectors: particle_scale and container_effect ------------------------
+// A series of simulated soils that differ only in grain size (sphere radius) or in box size, each
+// compared with the measurement at one sinkage z_ref.
+struct SizePoint {
+  std::string job;
+  double size_m = 0;    // sphere radius (particle_scale) or box side (container_effect)
+  double ratio = 0;     // plate diameter / grain diameter, or box side / plate diameter
+  double ln_p_ref = 0;  // simulated ln p at z_ref (p in Pa)
+  double rmse_lnp = std::numeric_limits<double>::quiet_NaN();  // against the measured target
+};
+struct SizeSeries {
+  std::string label;               // what the series' soils share, for people
+  double plate_diameter_m = 0;
+  bool contains_best_match = false;  // the best L2 match of the database is one of its soils
+  std::vector<SizePoint> points;
+};
+struct SizeContext {
+  double z_ref_m = 0;            // reference sinkage (geometric middle of the compared range)
+  double measured_sd_ln_p = 0;   // across-trial sd of the measured ln p at z_ref
+  int measured_trials = 0;
+  long soils = 0;                // simulated soils in the database
+  std::vector<double> sizes_m;   // distinct sizes in the database (for the not-evaluable reason)
+};
+// particle_scale (id "particle_scale", series over sphere radius) or container_effect (series over
+// box side). Rule (docs/diagnosis.md): of the chosen series (the one holding the best match, else
+// the longest), the two most converged soils (finest grains / largest boxes) must agree at z_ref
+// within the measurement's 95% resolution, 1.96 x sd / sqrt(trials); detected when they do not.
+Effect size_effect(const std::string& id, const std::vector<SizeSeries>& series, const SizeContext& ctx);
 
 }  // namespace soilsweep::fitting::diagnose

@@ -1,0 +1,319 @@
+// The extended simulations of `soilsweep diagnose --extend` (diagnose_sim.hpp): two-layer, loose-top
+// and graded beds built from the best-matching simulated soil, run locally (the worker's job code)
+// or submitted to a scheduler, stored in the database, and their gain against the measured data
+// on the matched plate and on the held-out plate.
+#include <google/protobuf/text_format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <set>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "common.hpp"
+#include "diagnose_sim.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/db/results.hpp"
+#include "soilsweep/scheduler/client.hpp"
+#include "soilsweep/spec/spec.hpp"
+#include "soilsweep/worker/dem_job.hpp"
+
+namespace soilsweep::cli {
+namespace {
+
+namespace dg = fitting::diagnose;
+using namespace diag;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string fmt(const char* f, double a) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+
+const dg::Estimate* find_param(const dg::Effect& e, const std::string& name) {
+  for (const auto& p : e.parameters)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+// A simulated curve obtained for a spec: from the database, from a local run, or not yet (submitted).
+struct Obtained {
+  bool ok = false;
+  std::string job;
+  std::vector<double> z, p;
+  double k = 0, n = 0;
+};
+
+// Runs or submits specs and stores local runs in the database, reusing stored results.
+class Runner {
+ public:
+  Runner(db::Database& dbh, std::string db_path, std::string mode, std::string scheduler, int threads,
+         dg::GainReport& gain)
+      : dbh_(dbh), db_path_(std::move(db_path)), mode_(std::move(mode)), scheduler_(std::move(scheduler)),
+        threads_(threads), gain_(gain), engine_(runner_.engine_version()) {}
+
+  Obtained obtain(const v1::SimSpec& spec, const std::string& effect, const std::string& what) {
+    Obtained o;
+    const std::string key = spec::job_key(spec, engine_);
+    const std::string sweep_name = "diagnose-" + effect + "-" + key.substr(0, 10);
+    auto job = db::find_job(dbh_, key);
+    if (job && job->state == db::JobState::Done) return stored(*job, effect + " (" + what + ")");
+    if (mode_ == "submit") {
+      v1::ClientRequest req;
+      auto* sub = req.mutable_submit();
+      sub->mutable_sweep()->set_name(sweep_name);
+      sub->mutable_sweep()->set_description("soilsweep diagnose extension: " + what);
+      *sub->mutable_sweep()->mutable_base() = spec;
+      sub->set_source_text(spec::canonical_text(spec));
+      try {
+        const v1::ClientReply rep = scheduler::call_scheduler(scheduler_, req);
+        gain_.notes.push_back("submitted sweep " + sweep_name + " (" + effect + ": " + what + ", " +
+                              std::to_string(rep.submit().jobs_total()) + " job); rerun once it is done to report "
+                              "the gain (the stored result is reused)");
+      } catch (const scheduler::ClientError& ex) {
+        throw ExitCode{fail(std::string("--extend submit: ") + ex.what())};
+      }
+      return o;
+    }
+    db::NewJob nj;
+    nj.job_key = key;
+    nj.static_friction = spec.material().static_friction();
+    nj.pull_off_force_n = spec.material().eepa().pull_off_force_n();
+    nj.precompression_m = spec.bed().precompression_m();
+    nj.diameter_m = spec.bevameter().diameter_m();
+    nj.seed = spec.numerics().seed();
+    nj.spec_text = spec::canonical_text(spec);
+    nj.engine_version = engine_;
+    db::submit_sweep(dbh_, {sweep_name, "soilsweep diagnose --extend local", "", nj.spec_text}, {nj}, db::now_unix_s());
+    job = db::find_job(dbh_, key);
+    if (!job) throw ExitCode{fail("--db " + db_path_ + ": extension job not stored")};
+    if (job->state == db::JobState::Done) return stored(*job, effect + " (" + what + ")");
+    if (!logger_set_) {  // the engine logs its stages; keep stdout for the report (--json)
+      spdlog::set_default_logger(spdlog::stderr_color_mt("diagnose-extend"));
+      logger_set_ = true;
+    }
+    std::fprintf(stderr, "diagnose: running %s (%s) locally, job %lld\n", effect.c_str(), what.c_str(),
+                 static_cast<long long>(job->id));
+    v1::JobSpec js;
+    js.set_job_key(key);
+    js.set_sweep_name(sweep_name);
+    *js.mutable_spec() = spec;
+    worker::RunContext ctx;
+    ctx.threads = threads_;
+    const worker::RunOutcome out = runner_.run(js, ctx);
+    const double now = db::now_unix_s();
+    db::Transaction tx(dbh_);
+    job->attempts += 1;
+    job->lease_token = 1;
+    job->finished_at = now;
+    if (job->started_at == 0) job->started_at = now;
+    if (out.kind != worker::RunOutcome::Kind::Done) {
+      job->state = db::JobState::Failed;
+      job->last_error = out.error;
+      db::write_job(dbh_, *job);
+      db::refresh_sweep_states(dbh_, now);
+      tx.commit();
+      gain_.notes.push_back(effect + " (" + what + "): extension run failed: " + out.error);
+      return o;
+    }
+    db::insert_result(dbh_, job->id, 1, "diagnose-local", out.result, now);
+    job->state = db::JobState::Done;
+    job->worker_id = "diagnose-local";
+    db::write_job(dbh_, *job);
+    db::refresh_sweep_states(dbh_, now);
+    tx.commit();
+    o.ok = true;
+    o.job = std::to_string(job->id);
+    for (const auto& tp : out.result.trace()) { o.z.push_back(tp.sinkage_m()); o.p.push_back(tp.pressure_pa()); }
+    o.k = out.result.fit().k_si();
+    o.n = out.result.fit().n();
+    return o;
+  }
+
+ private:
+  Obtained stored(const db::JobRow& job, const std::string& what) {
+    Obtained o;
+    o.ok = true;
+    o.job = std::to_string(job.id);
+    for (const auto& c : db::curve(dbh_, job.id)) { o.z.push_back(c.sinkage_m); o.p.push_back(c.pressure_pa); }
+    if (const auto r = db::stored_result(dbh_, job.id)) { o.k = r->fit().k_si(); o.n = r->fit().n(); }
+    gain_.notes.push_back(what + ": result of job " + o.job + " reused from the database");
+    return o;
+  }
+
+  db::Database& dbh_;
+  std::string db_path_, mode_, scheduler_;
+  int threads_;
+  dg::GainReport& gain_;
+  worker::DemJobRunner runner_;
+  std::string engine_;
+  bool logger_set_ = false;
+};
+
+struct Ext {
+  std::string effect, extension;
+  v1::SimSpec spec;
+};
+
+}  // namespace
+
+void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const std::string& mode,
+                    const std::string& scheduler, int threads, const dg::SimulationReport& sim, dg::GainReport& gain) {
+  if (!sim.evaluated) {
+    gain.reason = "not evaluated: " + sim.reason;
+    return;
+  }
+  if (sim.best_l2.empty()) {
+    gain.reason = "not evaluated: no simulated soil matched by L2";
+    return;
+  }
+  auto dbh = open_db(db_path, db::OpenMode::ReadWrite);
+  std::vector<SimSoil> soils = load_soils(dbh);
+  std::set<double> plates;
+  for (const auto& t : d.trials) plates.insert(t.plate_diameter_m);
+  // Matched on the largest plate; the smallest is held out (never used to choose or build a spec).
+  const Target t = measured_target(d, *plates.rbegin());
+  const std::optional<Target> held =
+      plates.size() >= 2 ? std::optional<Target>(measured_target(d, *plates.begin())) : std::nullopt;
+  auto spec_of = [&](const SimSoil& s) {
+    if (!s.has_spec) throw ExitCode{fail("--db " + db_path + ": job " + std::to_string(s.job) + " has no readable spec")};
+    return s.spec;
+  };
+  const SimSoil* base_soil = nullptr;
+  for (const auto& s : soils)
+    if (std::to_string(s.job) == sim.best_l2[0].job) base_soil = &s;
+  if (!base_soil) {
+    gain.reason = "not evaluated: best match vanished from the database";
+    return;
+  }
+  // The soil whose curve fits a depth window of the measurement best (same plate diameter).
+  auto best_on = [&](double lo, double hi) -> const SimSoil* {
+    const SimSoil* b = nullptr;
+    double be = std::numeric_limits<double>::infinity();
+    for (const auto& s : soils) {
+      if (std::abs(s.diameter_m - base_soil->diameter_m) > 1e-9) continue;
+      const double e = rmse_lnp(t, s.curve, lo, hi);
+      if (std::isfinite(e) && e < be) { be = e; b = &s; }
+    }
+    return b;
+  };
+  std::vector<Ext> exts;
+  const v1::SimSpec base = spec_of(*base_soil);
+  const double top = base.bed().top_layer_height_m();
+  if (d.effect("layered_bed").detected) {
+    const double H = find_param(d.effect("layered_bed"), "interface_depth_m")->value;
+    const SimSoil* upper = best_on(t.lo, H);
+    const SimSoil* lower = best_on(H, t.hi);
+    if (upper && lower && H < top) {
+      const v1::SimSpec su = spec_of(*upper), sl = spec_of(*lower);
+      v1::SimSpec s = su;
+      s.set_name(su.name() + "-two-layer");
+      s.mutable_bed()->clear_layers();
+      auto* bottom = s.mutable_bed()->add_layers();
+      bottom->set_thickness_m(top - H);
+      *bottom->mutable_material() = sl.material();
+      bottom->set_precompression_m(sl.bed().precompression_m());
+      auto* upper_layer = s.mutable_bed()->add_layers();
+      upper_layer->set_thickness_m(H);
+      *upper_layer->mutable_material() = su.material();
+      exts.push_back({"layered_bed", fmt("two-layer bed: top %.3g m as job ", H) + std::to_string(upper->job) +
+                                         ", below as job " + std::to_string(lower->job), s});
+    } else {
+      gain.notes.push_back("layered_bed: no simulated soil covers both sides of the interface depth");
+    }
+  }
+  if (d.effect("seating_offset").detected) {
+    const double off = find_param(d.effect("seating_offset"), "offset_mm")->value * 1e-3;
+    const double loose = std::max(2 * off, 2 * base.particle().sphere_radius_m());
+    v1::SimSpec s = base;
+    s.set_name(base.name() + "-loose-top");
+    s.mutable_bed()->clear_layers();
+    auto* b = s.mutable_bed()->add_layers();
+    b->set_thickness_m(top - loose);
+    b->set_precompression_m(base.bed().precompression_m());
+    s.mutable_bed()->add_layers()->set_thickness_m(loose);
+    s.mutable_bed()->set_precompression_m(0);
+    exts.push_back({"seating_offset", fmt("loose top layer %.3g m (no pre-compression)", loose), s});
+  }
+  if (d.effect("depth_gradient").detected) {
+    v1::SimSpec s = base;
+    s.set_name(base.name() + "-graded");
+    s.mutable_bed()->clear_layers();
+    const double P = std::max(base.bed().precompression_m(), 0.1 * top);
+    for (int i = 0; i < 3; ++i) {
+      auto* l = s.mutable_bed()->add_layers();
+      l->set_thickness_m(top / 3);
+      l->set_precompression_m(P * (2 - i) / 2.0);
+    }
+    s.mutable_bed()->set_precompression_m(0);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "graded bed: 3 layers, pre-compression %.3g..0 m with height", P);
+    exts.push_back({"depth_gradient", buf, s});
+  }
+  if (d.effect("plate_size_effect").detected)
+    gain.notes.push_back("plate_size_effect: extension = the base soil at plate diameters x0.5 and x2 (ratio >= 2) "
+                         "and the Reece form; not run here (compares simulated plates, not the measurement)");
+  if (exts.empty()) {
+    gain.reason = "no detected effect has a simulation extension";
+    return;
+  }
+  Runner run(dbh, db_path, mode, scheduler, threads, gain);
+  // Held-out plate: the simulated diameter closest to it; the base soil there (same spec but the
+  // plate: from the database, else run or submitted like an extension).
+  double held_d = 0;
+  if (held) {
+    for (const auto& s : soils)
+      if (held_d == 0 || std::abs(std::log(s.diameter_m / held->diameter_m)) < std::abs(std::log(held_d / held->diameter_m)))
+        held_d = s.diameter_m;
+    if (std::abs(held_d - base_soil->diameter_m) < 1e-9) {
+      held_d = 0;
+      gain.notes.push_back("held-out plate: the database has no simulated plate closer to it than the matched one");
+    }
+  }
+  std::optional<Curve> held_before;
+  if (held_d > 0) {
+    const std::string want = soil_key(base, true, false, false);
+    for (const auto& s : soils)
+      if (s.has_spec && std::abs(s.diameter_m - held_d) < 1e-9 && soil_key(s.spec, true, false, false) == want)
+        held_before = s.curve;
+    if (!held_before) {
+      v1::SimSpec b = base;
+      b.mutable_bevameter()->set_diameter_m(held_d);
+      const Obtained o = run.obtain(b, "heldout", fmt("base soil at the held-out plate %.3g m", held_d));
+      if (o.ok) held_before = make_curve(o.z, o.p);
+    }
+  }
+  bool all = true;
+  for (auto& e : exts) {
+    const Obtained o = run.obtain(e.spec, e.effect, e.extension);
+    if (!o.ok) { all = false; continue; }
+    dg::GainRow row;
+    row.effect = e.effect;
+    row.extension = e.extension;
+    row.spec_name = e.spec.name();
+    row.job = o.job;
+    row.rmse_lnp_before = rmse_lnp(t, base_soil->curve, t.lo, t.hi);
+    row.rmse_lnp_after = rmse_lnp(t, make_curve(o.z, o.p), t.lo, t.hi);
+    row.eq6_before = eq6_rel(t, base_soil->k, base_soil->n);
+    row.eq6_after = o.k > 0 ? eq6_rel(t, o.k, o.n) : kNaN;
+    if (held_d > 0) {
+      row.heldout_diameter_m = held->diameter_m;
+      if (held_before) row.heldout_before = rmse_lnp(*held, *held_before, held->lo, held->hi);
+      v1::SimSpec h = e.spec;
+      h.mutable_bevameter()->set_diameter_m(held_d);
+      const Obtained oh = run.obtain(h, e.effect, e.extension + fmt(", held-out plate %.3g m", held_d));
+      if (oh.ok) row.heldout_after = rmse_lnp(*held, make_curve(oh.z, oh.p), held->lo, held->hi);
+      else all = false;
+    }
+    gain.rows.push_back(row);
+  }
+  gain.evaluated = !gain.rows.empty();
+  if (!all) gain.reason = mode == "submit" ? "partly evaluated: submitted runs are not done yet" : "partly evaluated: a run failed";
+}
+
+}  // namespace soilsweep::cli

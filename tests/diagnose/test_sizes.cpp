@@ -1,0 +1,169 @@
+// particle_scale and container_effect against a database (issue 7): a real SQLite database written
+// through db/ holds simulated soils that differ only in sphere radius (or only in box side), with a
+// planted dependence of the curve on that size; `soilsweep diagnose --db` must evaluate the effect,
+// detect the planted size dependence, and stay quiet on a converged series. The synthetic curves are
+// data with a known truth, like the measured-data generator (synth.hpp); the DEM is not run here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <regex>
+
+#include "../service/support.hpp"
+#include "soilsweep/db/database.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/db/results.hpp"
+#include "soilsweep/spec/spec.hpp"
+#include "synth.hpp"
+
+namespace soilsweep::diagnose_test {
+namespace {
+
+namespace dg = fitting::diagnose;
+using test::Ran;
+using test::TempDir;
+
+// ---- the rule itself -----------------------------------------------------------------------------
+
+dg::SizeSeries series(const std::vector<double>& sizes, const std::vector<double>& lnp, bool best) {
+  dg::SizeSeries s;
+  s.label = "test";
+  s.plate_diameter_m = 0.08;
+  s.contains_best_match = best;
+  for (size_t i = 0; i < sizes.size(); ++i) s.points.push_back({std::to_string(i), sizes[i], 0.08 / (2 * sizes[i]), lnp[i], 0.1 * i});
+  return s;
+}
+
+TEST(SizeRule, DetectsAGrainSizeDependenceLargerThanTheMeasuredResolution) {
+  dg::SizeContext ctx{0.01, 0.2, 10, 3, {0.005, 0.0075, 0.01}};  // resolution 1.96 x 0.2 / sqrt(10) = 0.124
+  const dg::Effect e = dg::size_effect("particle_scale", {series({0.01, 0.0075, 0.005}, {10.0, 10.3, 10.6}, true)}, ctx);
+  EXPECT_TRUE(e.evaluable);
+  EXPECT_TRUE(e.detected);
+  ASSERT_FALSE(e.parameters.empty());
+  EXPECT_EQ(e.parameters[0].name, "grain_size_exponent");
+  EXPECT_LT(e.parameters[0].value, 0) << "finer grains are stiffer here";
+  EXPECT_NEAR(e.parameters[2].value, 0.3, 1e-12);  // ln p change of the two finest
+}
+
+TEST(SizeRule, QuietOnAConvergedSeriesAndNotEvaluableWithoutOne) {
+  dg::SizeContext ctx{0.01, 0.2, 10, 3, {0.005, 0.0075, 0.01}};
+  // The coarsest grain differs, the two finest agree within 0.05 < 0.124: converged.
+  const dg::Effect q = dg::size_effect("particle_scale", {series({0.01, 0.0075, 0.005}, {10.0, 10.55, 10.6}, true)}, ctx);
+  EXPECT_TRUE(q.evaluable);
+  EXPECT_FALSE(q.detected);
+  const dg::Effect n = dg::size_effect("container_effect", {}, ctx);
+  EXPECT_FALSE(n.evaluable);
+  EXPECT_FALSE(n.detected);
+}
+
+// ---- through the command, on a real database ----------------------------------------------------
+
+struct Soil {
+  double radius_m, box_m, factor;  // the curve is factor x the synthetic soil's population curve
+};
+
+// Writes one finished job per soil, its spec the tiny preset with the soil's sizes, its curve
+// factor x population(z, 0.08 m) on 0..40 mm.
+void write_db(const std::string& path, const std::vector<Soil>& soils, const Synth& s) {
+  auto d = db::Database::open(path, {db::OpenMode::ReadWrite});
+  std::vector<db::NewJob> jobs;
+  for (const auto& so : soils) {
+    v1::SimSpec sp = spec::load_sim_spec(SOILSWEEP_SOURCE_DIR "/presets/tiny.textproto");
+    sp.mutable_particle()->set_sphere_radius_m(so.radius_m);
+    sp.mutable_particle()->set_sphere_spacing_m(so.radius_m);
+    sp.mutable_bed()->set_box_length_x_m(so.box_m);
+    sp.mutable_bed()->set_box_length_y_m(so.box_m);
+    db::NewJob j;
+    j.spec_text = spec::canonical_text(sp);
+    j.job_key = spec::job_key(sp, "synthetic");
+    j.static_friction = sp.material().static_friction();
+    j.pull_off_force_n = sp.material().eepa().pull_off_force_n();
+    j.precompression_m = sp.bed().precompression_m();
+    j.diameter_m = sp.bevameter().diameter_m();
+    j.engine_version = "synthetic";
+    jobs.push_back(j);
+  }
+  db::submit_sweep(d, {"sizes", "test", "", ""}, jobs, 1.0);
+  for (size_t i = 0; i < soils.size(); ++i) {
+    auto job = db::find_job(d, jobs[i].job_key);
+    ASSERT_TRUE(job);
+    v1::JobResult r;
+    r.set_job_key(jobs[i].job_key);
+    for (int k = 1; k <= 80; ++k) {
+      const double z = 0.0005 * k;
+      auto* t = r.add_trace();
+      t->set_sinkage_m(z);
+      t->set_pressure_pa(soils[i].factor * s.population(z, 0.08));
+    }
+    // Bernstein law through the curve's ends (the detectors use the curve itself).
+    const double p1 = soils[i].factor * s.population(0.005, 0.08), p2 = soils[i].factor * s.population(0.04, 0.08);
+    const double n = std::log(p2 / p1) / std::log(8.0);
+    r.mutable_fit()->set_n(n);
+    r.mutable_fit()->set_k_si(p2 / std::pow(0.04, n));
+    r.mutable_fit()->set_points(80);
+    db::Transaction tx(d);
+    job->state = db::JobState::Done;
+    job->attempts = 1;
+    job->lease_token = 1;
+    db::write_job(d, *job);
+    db::insert_result(d, job->id, 1, "synthetic", r, 2.0);
+    tx.commit();
+  }
+}
+
+std::string effect_block(const std::string& json, const std::string& id) {
+  const auto at = json.find("{\"id\": \"" + id + "\"");
+  if (at == std::string::npos) return "";
+  const auto next = json.find("{\"id\": ", at + 1);
+  return json.substr(at, next == std::string::npos ? std::string::npos : next - at);
+}
+
+class SizeCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SynthOptions o;
+    o.diameters_m = {0.08};
+    synth = make_synthetic(o, 7);
+    csv = dir / "measured.csv";
+    write_csv(synth, csv);
+  }
+  std::string diagnose(const std::vector<Soil>& soils, const std::string& name) {
+    const std::string db = dir / name;
+    write_db(db, soils, synth);
+    const Ran r = test::run_soilsweep({"diagnose", csv, "--db", db, "--json"}, dir.path().string(), 60);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return r.out;
+  }
+  TempDir dir{"diag-sizes"};
+  Synth synth;
+  std::string csv;
+};
+
+TEST_F(SizeCli, PlantedGrainSizeDependenceIsDetectedAndTheBoxIsNotEvaluable) {
+  // p ~ r: halving the grain lowers the curve by ln 2 at every depth (a planted, unconverged trend).
+  const std::string j = diagnose({{0.01, 0.2, 1.0}, {0.0075, 0.2, 0.75}, {0.005, 0.2, 0.5}}, "grain.db");
+  const std::string ps = effect_block(j, "particle_scale"), ce = effect_block(j, "container_effect");
+  EXPECT_NE(ps.find("\"evaluable\": true"), std::string::npos) << ps;
+  EXPECT_NE(ps.find("\"detected\": true"), std::string::npos) << ps;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(ps, m, std::regex("\"grain_size_exponent\": \\{\"value\": ([-0-9.eE+]+)")));
+  EXPECT_NEAR(std::stod(m[1]), 1.0, 1e-6);  // d ln p / d ln r of the planted p ~ r
+  EXPECT_NE(ps.find("\"plate_to_grain_ratio_finest\": {\"value\": 8"), std::string::npos) << ps;
+  EXPECT_NE(ce.find("\"evaluable\": false"), std::string::npos) << ce;
+  EXPECT_NE(ce.find("no box-size series"), std::string::npos) << ce;
+}
+
+TEST_F(SizeCli, ConvergedGrainSeriesIsQuietAndABoxTrendIsFound) {
+  // Grain sizes 0.0075 and 0.005 agree (the coarsest 0.01 differs): converged. Boxes: p ~ 1/L.
+  const std::string j = diagnose({{0.01, 0.2, 1.3}, {0.0075, 0.2, 1.0}, {0.005, 0.2, 1.0},
+                                  {0.0075, 0.3, 0.667}, {0.0075, 0.4, 0.5}},
+                                 "conv.db");
+  const std::string ps = effect_block(j, "particle_scale"), ce = effect_block(j, "container_effect");
+  EXPECT_NE(ps.find("\"evaluable\": true"), std::string::npos) << ps;
+  EXPECT_NE(ps.find("\"detected\": false"), std::string::npos) << ps;
+  EXPECT_NE(ce.find("\"evaluable\": true"), std::string::npos) << ce;
+  EXPECT_NE(ce.find("\"detected\": true"), std::string::npos) << ce;
+}
+
+}  // namespace
+}  // namespace soilsweep::diagnose_test
