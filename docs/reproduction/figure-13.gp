@@ -1,46 +1,50 @@
-set terminal pngcairo size 1160,1210 enhanced font ',10'
+set terminal pngcairo size 1520,1210 enhanced font ',10'
 set output 'docs/reproduction/figure-13.png'
-set multiplot layout 4,3 rowsfirst margins 0.06,0.98,0.05,0.934 spacing 0.06,0.062 title 'Figure 13 layout: pre-compression 0.02 m, plate 0.08 m (paper: 0.200 m, 0.4 m), sweep quick. Pull-off force (POF) across, static friction (SF) down' noenhanced
-set xrange [0:37.9736]
-set yrange [0:608.779]
+set multiplot layout 4,4 rowsfirst margins 0.06,0.98,0.05,0.934 spacing 0.06,0.062 title 'Figure 13 layout: pre-compression 0.2 m, plate 0.4 m (paper: 0.200 m, 0.4 m), sweep paper-coarse. Pull-off force (POF) across, static friction (SF) down' noenhanced
+set xrange [0:143.9]
+set yrange [0:1243.5]
 set grid
 set key left top samplen 1 spacing 0.9 font ',8'
 set xlabel 'sinkage z [mm]' offset 0,0.5
 set ylabel 'p [kPa]' offset 1.5,0
 set title 'SF 0.2, POF 0 N' noenhanced
 plot 'docs/reproduction/figure-13.dat' index 0 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 1 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1051, n = 0.92'
-set title 'SF 0.2, POF -30 N' noenhanced
+     'docs/reproduction/figure-13.dat' index 1 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1866, n = 1.10'
+set title 'SF 0.2, POF -20 N (no result)' noenhanced
+plot 1/0 notitle
+set title 'SF 0.2, POF -40 N' noenhanced
 plot 'docs/reproduction/figure-13.dat' index 2 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 3 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 12192, n = 1.10'
-set title 'SF 0.2, POF -60 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 4 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 5 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 46185, n = 1.40'
+     'docs/reproduction/figure-13.dat' index 3 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2920, n = 0.68'
+set title 'SF 0.2, POF -60 N (no result)' noenhanced
+plot 1/0 notitle
 set title 'SF 0.4, POF 0 N' noenhanced
+plot 'docs/reproduction/figure-13.dat' index 4 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
+     'docs/reproduction/figure-13.dat' index 5 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 6784, n = 1.26'
+set title 'SF 0.4, POF -20 N' noenhanced
 plot 'docs/reproduction/figure-13.dat' index 6 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 7 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 5142152, n = 3.45'
-set title 'SF 0.4, POF -30 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 8 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 9 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 21064, n = 1.17'
+     'docs/reproduction/figure-13.dat' index 7 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 14210, n = 1.45'
+set title 'SF 0.4, POF -40 N (no result)' noenhanced
+plot 1/0 notitle
 set title 'SF 0.4, POF -60 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 10 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 11 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 15437, n = 1.03'
+plot 'docs/reproduction/figure-13.dat' index 8 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
+     'docs/reproduction/figure-13.dat' index 9 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 5690, n = 0.81'
 set title 'SF 0.6, POF 0 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 12 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 13 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 4985836, n = 3.00'
-set title 'SF 0.6, POF -30 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 14 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 15 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 20069, n = 1.14'
+plot 'docs/reproduction/figure-13.dat' index 10 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
+     'docs/reproduction/figure-13.dat' index 11 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 8411, n = 1.33'
+set title 'SF 0.6, POF -20 N (no result)' noenhanced
+plot 1/0 notitle
+set title 'SF 0.6, POF -40 N (no result)' noenhanced
+plot 1/0 notitle
 set title 'SF 0.6, POF -60 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 16 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 17 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 23012, n = 1.10'
-set title 'SF 0.8, POF 0 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 18 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 19 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 522018, n = 2.40'
-set title 'SF 0.8, POF -30 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 20 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 21 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 15933, n = 1.14'
+plot 'docs/reproduction/figure-13.dat' index 12 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
+     'docs/reproduction/figure-13.dat' index 13 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 7896, n = 0.99'
+set title 'SF 0.8, POF 0 N (no result)' noenhanced
+plot 1/0 notitle
+set title 'SF 0.8, POF -20 N (no result)' noenhanced
+plot 1/0 notitle
+set title 'SF 0.8, POF -40 N (no result)' noenhanced
+plot 1/0 notitle
 set title 'SF 0.8, POF -60 N' noenhanced
-plot 'docs/reproduction/figure-13.dat' index 22 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-13.dat' index 23 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 32998, n = 1.24'
+plot 'docs/reproduction/figure-13.dat' index 14 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
+     'docs/reproduction/figure-13.dat' index 15 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 5149, n = 0.82'
 unset multiplot
