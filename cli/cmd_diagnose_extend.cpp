@@ -291,7 +291,14 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
   bool all = true;
   for (auto& e : exts) {
     const Obtained o = run.obtain(e.spec, e.effect, e.extension);
-    if (!o.ok) { all = false; continue; }
+    std::optional<Obtained> oh;
+    if (held_d > 0) {
+      v1::SimSpec h = e.spec;
+      h.mutable_bevameter()->set_diameter_m(held_d);
+      oh = run.obtain(h, e.effect, e.extension + fmt(", held-out plate %.3g m", held_d));
+    }
+    if (!o.ok || (oh && !oh->ok)) all = false;
+    if (!o.ok) continue;
     dg::GainRow row;
     row.effect = e.effect;
     row.extension = e.extension;
@@ -304,11 +311,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     if (held_d > 0) {
       row.heldout_diameter_m = held->diameter_m;
       if (held_before) row.heldout_before = rmse_lnp(*held, *held_before, held->lo, held->hi);
-      v1::SimSpec h = e.spec;
-      h.mutable_bevameter()->set_diameter_m(held_d);
-      const Obtained oh = run.obtain(h, e.effect, e.extension + fmt(", held-out plate %.3g m", held_d));
-      if (oh.ok) row.heldout_after = rmse_lnp(*held, make_curve(oh.z, oh.p), held->lo, held->hi);
-      else all = false;
+      if (oh->ok) row.heldout_after = rmse_lnp(*held, make_curve(oh->z, oh->p), held->lo, held->hi);
     }
     gain.rows.push_back(row);
   }

@@ -50,6 +50,9 @@ std::vector<SimSoil> load_soils(db::Database& d) {
   std::vector<SimSoil> out;
   for (const auto& r : db::query_results(d)) {
     if (!r.fit_ok || !(r.k_si > 0)) continue;
+    // Extended models run by diagnose are not database soils: matching them would make the next
+    // run's base soil the previous run's extension (and its gain a different comparison).
+    if (db::job_origin(d, r.job_id).sweep_name.rfind("diagnose-", 0) == 0) continue;
     SimSoil s;
     s.job = r.job_id;
     char buf[160];

@@ -36,7 +36,8 @@ struct Curve {
 };
 Curve make_curve(const std::vector<double>& z, const std::vector<double>& p);
 
-// One fitted result of the database with its curve and stored spec.
+// One fitted result of the database with its curve and stored spec (jobs of diagnose's own
+// extension sweeps, "diagnose-*", are left out).
 struct SimSoil {
   std::int64_t job = 0;
   std::string label;

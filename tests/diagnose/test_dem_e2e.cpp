@@ -1,0 +1,232 @@
+// The DEM end to end (issue 7): "measured" curves come from a two-layer `tiny` bed run through the
+// real `soilsweep run` (a loose cohesionless top layer over the preset's cohesive bed, several seeds on
+// two plates), the database holds homogeneous `tiny` beds built by the real service
+// (`soilsweep sweep --workers 2 --db`), and `soilsweep diagnose --db --extend local|submit` must name
+// what the two-layer bed does to the curves, run the extension through the DEM and show the gain on
+// the matched and on the held-out plate. The test passes only the curves: the layer, its thickness
+// and its material never reach the analysis.
+#include <gtest/gtest.h>
+
+#include <google/protobuf/text_format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "../service/cluster.hpp"
+#include "soilsweep/spec/spec.hpp"
+
+namespace soilsweep::diagnose_test {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Process;
+using test::Ran;
+using test::run_soilsweep;
+using test::TempDir;
+
+// What the tests share: the measured files and the homogeneous database (built once).
+struct World {
+  TempDir dir{"diag-e2e"};
+  std::vector<std::string> measured;  // one CSV per plate
+  std::string db;                     // the homogeneous database (tests copy it)
+  std::string setup_error;
+};
+World* g_world = nullptr;
+
+const std::vector<double> kPlates = {0.06, 0.08};
+const std::vector<int> kSeeds = {11, 12, 13, 14, 15, 16, 17, 18};
+
+// The "measured" soil: the tiny preset with a cohesionless 45 mm top layer over its own cohesive bed,
+// traced finely (0.25 mm per point). Built here so that the analysis never sees it.
+std::string write_two_layer_spec(const std::string& path) {
+  v1::SimSpec s = spec::load_sim_spec(SOILSWEEP_SOURCE_DIR "/presets/tiny.textproto");
+  s.mutable_bevameter()->set_save_interval_s(0.0025);
+  s.mutable_numerics()->set_rayleigh_fraction(0.06);  // 0.1 trips the overlap guard on some seeds at 0.04 m
+  auto* bottom = s.mutable_bed()->add_layers();
+  bottom->set_thickness_m(0.075);
+  auto* top = s.mutable_bed()->add_layers();
+  top->set_thickness_m(0.045);
+  *top->mutable_material() = s.material();
+  top->mutable_material()->mutable_eepa()->set_pull_off_force_n(0);
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(s, &text);
+  test::write_file(path, text);
+  return path;
+}
+
+// A trace.csv of `soilsweep run` (t_s,plate_z_m,force_N,pressure_Pa,sinkage_m) as measured rows.
+void append_trace(std::ofstream& out, const std::string& trace, const std::string& trial, double d) {
+  std::ifstream in(trace);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string c[5];
+    for (auto& x : c) std::getline(ss, x, ',');
+    out << trial << ',' << d << ',' << c[4] << ',' << c[3] << '\n';
+  }
+}
+
+std::string run_dir(double d, int seed) {
+  char name[64];
+  std::snprintf(name, sizeof name, "run-%.0fmm-seed%d", d * 1e3, seed);
+  return g_world->dir / name;
+}
+
+class DemEndToEnd : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    g_world = new World;
+    World& w = *g_world;
+    const std::string spec = write_two_layer_spec(w.dir / "two-layer.textproto");
+    // The measured trials, two runs at a time (2 cores).
+    std::vector<std::pair<std::unique_ptr<Process>, std::string>> active;
+    auto reap = [&] {
+      for (auto it = active.begin(); it != active.end();) {
+        if (it->first->running()) { ++it; continue; }
+        if (it->first->wait(0) != 0) w.setup_error += "run " + it->second + " failed: " + it->first->err() + "\n";
+        it = active.erase(it);
+      }
+    };
+    for (double d : kPlates)
+      for (int seed : kSeeds) {
+        while (active.size() >= 2) {
+          reap();
+          test::wait_until([] { return false; }, 0.05);
+        }
+        const std::string out = run_dir(d, seed);
+        char ds[32];
+        std::snprintf(ds, sizeof ds, "bevameter.diameter_m=%.3f", d);
+        active.emplace_back(std::make_unique<Process>(std::vector<std::string>{"run", spec, "--quiet", "--out", out,
+                                                                               "--set", "numerics.seed=" + std::to_string(seed),
+                                                                               "--set", ds},
+                                                      out + ".out", out + ".err"),
+                            out);
+      }
+    while (!active.empty()) {
+      reap();
+      test::wait_until([] { return false; }, 0.05);
+    }
+    for (double d : kPlates) {
+      char name[64];
+      std::snprintf(name, sizeof name, "measured-%.0fmm.csv", d * 1e3);
+      const std::string f = w.dir / name;
+      std::ofstream out(f);
+      out << "# soilsweep run of a two-layer tiny bed (tests/diagnose/test_dem_e2e.cpp)\n"
+             "trial,plate_diameter_m,sinkage_m,pressure_Pa\n";
+      for (int s : kSeeds) {
+        const std::string trace = run_dir(d, s) + "/trace.csv";
+        if (fs::exists(trace)) append_trace(out, trace, "seed" + std::to_string(s), d);
+      }
+      w.measured.push_back(f);
+    }
+    // The homogeneous database through the real service: 2 frictions x 2 pull-off forces x 2 plates.
+    const std::string sweep = w.dir / "homogeneous.textproto";
+    test::write_file(sweep,
+                     "name: \"homogeneous-tiny\"\nbase_preset: \"tiny\"\n"
+                     "base { bevameter { save_interval_s: 0.0025 } numerics { rayleigh_fraction: 0.06 } }\n"
+                     "axes { path: \"material.static_friction\" values: [\"0.2\", \"0.6\"] }\n"
+                     "axes { path: \"material.eepa.pull_off_force_n\" values: [\"0\", \"-60\"] }\n"
+                     "axes { path: \"bevameter.diameter_m\" values: [\"0.06\", \"0.08\"] }\n");
+    w.db = w.dir / "homogeneous.db";
+    const Ran r = run_soilsweep({"sweep", sweep, "--workers", "2", "--db", w.db, "--spool", w.dir / "spool"},
+                                w.dir.path().string(), 600);
+    if (r.status != 0) w.setup_error += "sweep failed: " + r.err + "\n";
+  }
+  static void TearDownTestSuite() {
+    delete g_world;
+    g_world = nullptr;
+  }
+};
+
+std::string effect_block(const std::string& json, const std::string& id) {
+  const auto at = json.find("{\"id\": \"" + id + "\"");
+  if (at == std::string::npos) return "";
+  const auto next = json.find("{\"id\": ", at + 1);
+  return json.substr(at, next == std::string::npos ? std::string::npos : next - at);
+}
+
+double number_after(const std::string& s, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(s, m, std::regex("\"" + key + "\": ([-0-9.eE+]+|null)"))) return std::nan("");
+  return m[1] == "null" ? std::nan("") : std::stod(m[1]);
+}
+
+// The gain row of one effect in the JSON.
+std::string gain_row(const std::string& json, const std::string& effect) {
+  const auto at = json.find("{\"effect\": \"" + effect + "\"");
+  if (at == std::string::npos) return "";
+  return json.substr(at, json.find('}', at) - at + 1);
+}
+
+std::vector<std::string> diagnose_args(const std::string& db, const std::string& extend) {
+  std::vector<std::string> a = {"diagnose"};
+  for (const auto& f : g_world->measured) a.push_back(f);
+  a.insert(a.end(), {"--db", db, "--extend", extend, "--json", "--threads", "1"});
+  return a;
+}
+
+// The two-layer bed's loose top shows as a seating zero error; the DEM extension for it (a loose top
+// layer on the best-matching homogeneous soil) must bring the simulation closer to the measurement on
+// the matched plate and on the held-out one.
+TEST_F(DemEndToEnd, LocalExtensionThroughTheDemImprovesTheMatch) {
+  ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
+  TempDir dir("diag-e2e-local");
+  const std::string db = dir / "soils.db";
+  fs::copy_file(g_world->db, db);
+  const Ran r = run_soilsweep(diagnose_args(db, "local"), dir.path().string(), 300);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string& j = r.out;
+  EXPECT_NE(effect_block(j, "seating_offset").find("\"detected\": true"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"simulation\": {\"evaluated\": true"), std::string::npos) << j;
+  const std::string row = gain_row(j, "seating_offset");
+  ASSERT_FALSE(row.empty()) << j;
+  const double before = number_after(row, "rmse_ln_p_before"), after = number_after(row, "rmse_ln_p_after");
+  const double hb = number_after(row, "heldout_rmse_ln_p_before"), ha = number_after(row, "heldout_rmse_ln_p_after");
+  EXPECT_LT(after, before) << row;
+  EXPECT_LT(ha, hb) << row;
+  EXPECT_NEAR(number_after(row, "heldout_plate_diameter_m"), 0.06, 1e-9) << row;
+  EXPECT_NE(r.err.find("running seating_offset"), std::string::npos) << r.err;
+  std::fprintf(stderr, "[e2e] %s\n[e2e] layered_bed: %s\n", row.c_str(),
+               effect_block(j, "layered_bed").substr(0, 900).c_str());
+}
+
+// --extend submit against a real scheduler on a loopback port: the extension specs arrive as sweeps, a
+// real worker runs them into the same database, and a later --extend local reuses the stored results
+// (no DEM run in diagnose) and reports the same gain as a local run (bit-identical jobs).
+TEST_F(DemEndToEnd, SubmitToARunningSchedulerThenReuse) {
+  ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
+  test::Cluster c("diag-e2e-submit");
+  fs::copy_file(g_world->db, c.db_path);
+  c.start_scheduler();
+  c.start_worker("w1");
+  std::vector<std::string> args = diagnose_args(c.db_path, "submit");
+  args.insert(args.end(), {"--scheduler", c.client_ep()});
+  const Ran s = run_soilsweep(args, c.dir.path().string(), 60);
+  ASSERT_EQ(s.status, 0) << s.err << c.logs();
+  EXPECT_NE(s.out.find("\"mode\": \"submit\""), std::string::npos);
+  std::vector<std::string> sweeps;
+  const std::regex re("submitted sweep (diagnose-[a-z_]+-[0-9a-f]+)");
+  for (auto it = std::sregex_iterator(s.out.begin(), s.out.end(), re); it != std::sregex_iterator(); ++it)
+    sweeps.push_back((*it)[1]);
+  ASSERT_GE(sweeps.size(), 1u) << s.out;
+  EXPECT_EQ(s.err.find("locally"), std::string::npos) << "submit ran a job in-process: " << s.err;
+  for (const auto& sw : sweeps) ASSERT_TRUE(c.wait_sweep_finished(sw, 240)) << sw << "\n" << c.logs();
+  // --extend local writes jobs into the database: not while a scheduler serves it (it would lease them).
+  c.scheduler->kill(SIGTERM);
+  EXPECT_EQ(c.scheduler->wait(20), 0) << c.logs();
+  const Ran l = run_soilsweep(diagnose_args(c.db_path, "local"), c.dir.path().string(), 120);
+  ASSERT_EQ(l.status, 0) << l.err;
+  EXPECT_EQ(l.err.find("locally"), std::string::npos) << "expected every result reused: " << l.err;
+  const std::string row = gain_row(l.out, "seating_offset");
+  ASSERT_FALSE(row.empty()) << l.out;
+  EXPECT_LT(number_after(row, "rmse_ln_p_after"), number_after(row, "rmse_ln_p_before")) << row;
+  EXPECT_TRUE(std::isfinite(number_after(row, "heldout_rmse_ln_p_after"))) << row;
+  EXPECT_NE(l.out.find("reused from the database"), std::string::npos) << l.out;
+  std::fprintf(stderr, "[e2e submit] %s\n", row.c_str());
+}
+
+}  // namespace
+}  // namespace soilsweep::diagnose_test
