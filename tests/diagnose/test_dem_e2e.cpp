@@ -171,8 +171,7 @@ std::vector<std::string> diagnose_args(const std::string& db, const std::string&
 // The two-layer bed's loose top shows as a seating zero error; the DEM extension for it (a loose top
 // layer on the best-matching homogeneous soil) must bring the simulation closer to the measurement on
 // the matched plate and on the held-out one.
-TEST_F(DemEndToEnd, LocalExtensionThroughTheDemImprovesTheMatch) {
-  ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
+void local_extension_improves_the_match() {
   TempDir dir("diag-e2e-local");
   const std::string db = dir / "soils.db";
   fs::copy_file(g_world->db, db);
@@ -196,8 +195,7 @@ TEST_F(DemEndToEnd, LocalExtensionThroughTheDemImprovesTheMatch) {
 // --extend submit against a real scheduler on a loopback port: the extension specs arrive as sweeps, a
 // real worker runs them into the same database, and a later --extend local reuses the stored results
 // (no DEM run in diagnose) and reports the same gain as a local run (bit-identical jobs).
-TEST_F(DemEndToEnd, SubmitToARunningSchedulerThenReuse) {
-  ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
+void submit_then_reuse() {
   test::Cluster c("diag-e2e-submit");
   fs::copy_file(g_world->db, c.db_path);
   c.start_scheduler();
@@ -226,6 +224,19 @@ TEST_F(DemEndToEnd, SubmitToARunningSchedulerThenReuse) {
   EXPECT_TRUE(std::isfinite(number_after(row, "heldout_rmse_ln_p_after"))) << row;
   EXPECT_NE(l.out.find("reused from the database"), std::string::npos) << l.out;
   std::fprintf(stderr, "[e2e submit] %s\n", row.c_str());
+}
+
+// One test (ctest runs each test in its own process, and the shared setup is most of the cost).
+TEST_F(DemEndToEnd, LocalExtensionThenSubmitToARunningScheduler) {
+  ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
+  {
+    SCOPED_TRACE("--extend local");
+    local_extension_improves_the_match();
+  }
+  {
+    SCOPED_TRACE("--extend submit, then local reuse");
+    submit_then_reuse();
+  }
 }
 
 }  // namespace
