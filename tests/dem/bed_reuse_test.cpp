@@ -11,60 +11,15 @@
 #include "soilsweep/dem/world.hpp"
 #include "soilsweep/spec/spec.hpp"
 #include "soilsweep/worker/sim_config.hpp"
+#include "support.hpp"
 
 namespace soilsweep::dem {
 namespace {
 
-std::uint64_t state_hash(const World& w) {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto mix = [&](double v) {
-    unsigned char b[8];
-    std::memcpy(b, &v, 8);
-    for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
-  };
-  for (std::size_t b = 0; b < w.num_bodies(); ++b) {
-    const V3 x = w.position(b), v = w.velocity(b), L = w.angular_momentum(b);
-    const Quat q = w.orientation(b);
-    for (double d : {x.x, x.y, x.z, v.x, v.y, v.z, L.x, L.y, L.z, q.w, q.x, q.y, q.z}) mix(d);
-  }
-  return h;
-}
+using test::state_hash;
 
-// An empty EEPA world with a floor and four side walls (materials, templates and geometries only).
-World make_empty(int threads) {
-  WorldSettings ws;
-  ws.dt = 5e-5;
-  ws.skin = 0.002;
-  ws.threads = threads;
-  ws.law = ContactLaw::Eepa;
-  World w(ws);
-  Material m;
-  m.contact_law = ContactLaw::Eepa;
-  m.static_friction = 0.6;
-  m.rolling_friction = 0.01;
-  m.eepa.pull_off_force_n = -10;
-  w.add_material(m);
-  w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
-  const double L = 0.12;
-  Geometry g;
-  g.normal = {0, 0, 1};
-  w.add_geometry(g);
-  const V3 ns[4] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
-  for (const V3& n : ns) {
-    g.normal = n;
-    g.point = {n.x < 0 ? L : 0, n.y < 0 ? L : 0, 0};
-    w.add_geometry(g);
-  }
-  return w;
-}
-
-World make_bed(int threads) {
-  World w = make_empty(threads);
-  std::mt19937_64 rng(11);
-  insert_random(w, 0, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 150, {0, 0, 0}, {0.12, 0.12, 0.3}, rng);
-  w.step(1200);
-  return w;
-}
+World make_empty(int threads) { return test::make_box(threads, 0.002); }
+World make_bed(int threads) { return test::make_bed(threads, 0.002, false, 1200); }
 
 TEST(Checkpoint, RestoredWorldContinuesBitForBit) {
   for (int threads : {1, 2}) {

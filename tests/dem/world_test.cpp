@@ -9,60 +9,13 @@
 #include "soilsweep/dem/bed.hpp"
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/dem/world.hpp"
+#include "support.hpp"
 
 namespace soilsweep::dem {
 namespace {
 
-Material eepa_paper() {
-  Material m;
-  m.contact_law = ContactLaw::Eepa;
-  m.static_friction = 0.6;
-  m.rolling_friction = 0.01;
-  m.eepa.pull_off_force_n = -10;
-  return m;
-}
-
-// FNV-1a over the raw bytes of all positions and velocities.
-std::uint64_t state_hash(const World& w) {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto mix = [&](double v) {
-    unsigned char b[8];
-    std::memcpy(b, &v, 8);
-    for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
-  };
-  for (std::size_t b = 0; b < w.num_bodies(); ++b) {
-    const V3 x = w.position(b), v = w.velocity(b), L = w.angular_momentum(b);
-    for (double d : {x.x, x.y, x.z, v.x, v.y, v.z, L.x, L.y, L.z}) mix(d);
-  }
-  return h;
-}
-
-// A small EEPA bed of triple clumps settling in a box. `extra` adds an isolated body first.
-World make_bed(int threads, double skin, bool extra = false, int steps = 1500) {
-  WorldSettings ws;
-  ws.dt = 5e-5;
-  ws.skin = skin;
-  ws.threads = threads;
-  ws.law = ContactLaw::Eepa;
-  World w(ws);
-  const int mat = w.add_material(eepa_paper());
-  const int t = w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
-  const double L = 0.12;
-  Geometry g;
-  g.normal = {0, 0, 1};
-  w.add_geometry(g);
-  const V3 ns[4] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
-  for (const V3& n : ns) {
-    g.normal = n;
-    g.point = {n.x < 0 ? L : 0, n.y < 0 ? L : 0, 0};
-    w.add_geometry(g);
-  }
-  if (extra) w.add_body(t, 1.0, mat, {0.06, 0.06, 5.0});  // far above, never touches anything
-  std::mt19937_64 rng(11);
-  insert_random(w, t, mat, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 150, {0, 0, 0}, {L, L, 0.3}, rng);
-  w.step(steps);
-  return w;
-}
+using test::make_bed;
+using test::state_hash;
 
 TEST(World, DeterministicForFixedSeedAndThreads) {
   for (int threads : {1, 2}) {
