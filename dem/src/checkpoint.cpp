@@ -77,6 +77,21 @@ struct GeometryMotion {
 
 }  // namespace
 
+// The arrays of the state, in file order: one list for writing and reading.
+template <class IO>
+void World::visit_arrays(IO& io) {
+  io.vec(gbuild_);
+  io.vec(X_); io.vec(V_); io.vec(L_); io.vec(W_); io.vec(Ib_); io.vec(F_); io.vec(T_);
+  io.vec(q_);
+  io.vec(mass_); io.vec(scale_); io.vec(mroll_);
+  io.vec(btmpl_); io.vec(sbeg_); io.vec(bmat_); io.vec(id_);
+  io.pod(next_id_);
+  io.vec(st_); io.vec(xbuild_); io.vec(sbody_);
+  io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); io.vec(ph_);
+  io.vec(wi_); io.vec(wg_); io.vec(wact_); io.vec(wh_);
+  io.vec(row_split_); io.vec(wall_split_);
+}
+
 void World::save_state(std::string& out) const {
   std::string payload;
   Writer w{payload};
@@ -90,16 +105,7 @@ void World::save_state(std::string& out) const {
   std::vector<GeometryMotion> gm;
   for (const auto& g : geoms_) gm.push_back({g.point, g.velocity, g.force, g.torque, static_cast<std::uint8_t>(g.active)});
   w.vec(gm);
-  w.vec(gbuild_);
-  w.vec(X_); w.vec(V_); w.vec(L_); w.vec(W_); w.vec(Ib_); w.vec(F_); w.vec(T_);
-  w.vec(q_);
-  w.vec(mass_); w.vec(scale_); w.vec(mroll_);
-  w.vec(btmpl_); w.vec(sbeg_); w.vec(bmat_); w.vec(id_);
-  w.pod(next_id_);
-  w.vec(st_); w.vec(xbuild_); w.vec(sbody_);
-  w.vec(row_); w.vec(pj_); w.vec(pact_); w.vec(pimg_); w.vec(ph_);
-  w.vec(wi_); w.vec(wg_); w.vec(wact_); w.vec(wh_);
-  w.vec(row_split_); w.vec(wall_split_);
+  const_cast<World*>(this)->visit_arrays(w);
   w.pod(static_cast<std::uint8_t>(need_rebuild_));
   w.pod(static_cast<std::uint8_t>(forces_valid_));
   w.pod(time_);
@@ -142,16 +148,7 @@ void World::load_state(const std::string& in, const std::string& what) {
     geoms_[g].torque = gm[g].torque;
     geoms_[g].active = gm[g].active != 0;
   }
-  r.vec(gbuild_);
-  r.vec(X_); r.vec(V_); r.vec(L_); r.vec(W_); r.vec(Ib_); r.vec(F_); r.vec(T_);
-  r.vec(q_);
-  r.vec(mass_); r.vec(scale_); r.vec(mroll_);
-  r.vec(btmpl_); r.vec(sbeg_); r.vec(bmat_); r.vec(id_);
-  r.pod(next_id_);
-  r.vec(st_); r.vec(xbuild_); r.vec(sbody_);
-  r.vec(row_); r.vec(pj_); r.vec(pact_); r.vec(pimg_); r.vec(ph_);
-  r.vec(wi_); r.vec(wg_); r.vec(wact_); r.vec(wh_);
-  r.vec(row_split_); r.vec(wall_split_);
+  visit_arrays(r);
   std::uint8_t nr = 0, fv = 0;
   r.pod(nr); r.pod(fv);
   r.pod(time_);

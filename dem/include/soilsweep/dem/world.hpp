@@ -149,6 +149,8 @@ class World {
   void remap_spheres(const std::vector<int>& old_to_new, std::size_t new_count);
   void update_params();
   void update_sphere(std::size_t b);
+  template <class IO>
+  void visit_arrays(IO& io);  // checkpoint.cpp: the state arrays, one list for save and load
   void kick(double half_dt);
   void drift();
   // Threads actually used: the requested count, but at most one per kSpheresPerThread spheres
