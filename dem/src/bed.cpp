@@ -1,4 +1,4 @@
-// Random non-overlapping insertion, porosity by union-volume sampling, VTK frames.
+// Random non-overlapping insertion, porosity by union-volume sampling, bed connectivity, VTK frames.
 #include "soilsweep/dem/bed.hpp"
 
 #include <spdlog/spdlog.h>
@@ -167,6 +167,56 @@ Porosity measure_porosity(const World& w, double cx, double cy, double radius, d
   }
   p.mass_based = 1 - vs / vol;
   return p;
+}
+
+std::vector<char> detached_bodies(const World& w, double floor_z, double gap) {
+  const std::size_t nb = w.num_bodies(), ns = w.num_spheres();
+  std::vector<char> remove(nb, 1);
+  if (nb == 0) return remove;
+  const double cell = 2 * w.max_sphere_radius() + gap;
+  auto ix = [cell](double v) { return static_cast<int>(std::floor(v / cell)); };
+  auto key = [](int x, int y, int z) {
+    return (static_cast<std::int64_t>(x + (1 << 20)) << 42) ^ (static_cast<std::int64_t>(y + (1 << 20)) << 21) ^
+           static_cast<std::int64_t>(z + (1 << 20));
+  };
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
+  for (std::size_t s = 0; s < ns; ++s) {
+    const SphereState& p = w.sphere(s);
+    cells[key(ix(p.x), ix(p.y), ix(p.z))].push_back(s);
+  }
+  // breadth-first from the bodies on the floor, through touching spheres
+  std::vector<std::size_t> queue;
+  for (std::size_t b = 0; b < nb; ++b)
+    for (std::size_t s = w.sphere_begin(b); s < w.sphere_end(b); ++s)
+      if (w.sphere(s).z - w.sphere(s).r <= floor_z + gap) {
+        remove[b] = 0;
+        queue.push_back(b);
+        break;
+      }
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::size_t b = queue[head];
+    for (std::size_t s = w.sphere_begin(b); s < w.sphere_end(b); ++s) {
+      const SphereState& p = w.sphere(s);
+      const int cx = ix(p.x), cy = ix(p.y), cz = ix(p.z);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+            if (it == cells.end()) continue;
+            for (std::size_t o : it->second) {
+              const auto ob = static_cast<std::size_t>(w.sphere_body(o));
+              if (!remove[ob]) continue;
+              const SphereState& q = w.sphere(o);
+              const double ex = p.x - q.x, ey = p.y - q.y, ez = p.z - q.z, rr = p.r + q.r + gap;
+              if (ex * ex + ey * ey + ez * ez <= rr * rr) {
+                remove[ob] = 0;
+                queue.push_back(ob);
+              }
+            }
+          }
+    }
+  }
+  return remove;
 }
 
 void write_vtk(const World& w, const std::string& path) {

@@ -17,7 +17,8 @@
 
 namespace soilsweep::dem {
 
-const char* engine_version() { return "soilsweep-dem 1.0"; }
+// 1.1: particles the bed does not hold are removed before penetration (changes results of 1.0)
+const char* engine_version() { return "soilsweep-dem 1.1"; }
 
 const char* stage_name(Stage s) {
   switch (s) {
@@ -375,6 +376,22 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
     res.dt_s = dtp;
   }
   const auto tpen = Clock::now();
+  {
+    // Particles the bed does not hold (lifted off by the adhesive compression plate and left in the
+    // air when it withdrew, or still in flight) would set the plate's start height and the sinkage
+    // origin: the curve would start on one loose particle (docs/reproduction-findings.md 1). The
+    // paper's bed has none; remove them.
+    const std::vector<char> rm = detached_bodies(w, 0.0, 0.01 * rmin);
+    const auto n = std::count(rm.begin(), rm.end(), char{1});
+    if (n > 0) {
+      double zmax = 0;
+      for (std::size_t b = 0; b < w.num_bodies(); ++b)
+        if (rm[b]) zmax = std::max(zmax, w.position(b).z);
+      w.remove_bodies(rm);
+      spdlog::info("removed {} particle(s) not held by the bed (highest at z = {:.4f} m; bed top {:.4f} m)", n, zmax,
+                   run.bed_top());
+    }
+  }
   const double R = 0.5 * cfg.bevameter.diameter_m, area = M_PI * R * R;
   const double cx = 0.5 * Lx, cy = 0.5 * Ly;
   double surface = 0;

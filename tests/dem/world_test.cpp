@@ -2,6 +2,7 @@
 // blow-up guard, rigid-body rotation, the porosity probe.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -134,6 +135,37 @@ TEST(Porosity, OverlappingSpheresCountedOnce) {
   const double solid = (4.0 / 3.0 * M_PI * 0.02 * 0.02 * 0.02) / (M_PI * 0.04 * 0.04 * 0.08);
   EXPECT_NEAR(p.union_sampled, 1 - solid, 4 * p.stderr_);
   EXPECT_NEAR(p.mass_based, 1 - 2 * solid, 1e-12);
+}
+
+
+TEST(Bed, DetachedBodiesAreTheOnesTheFloorDoesNotHold) {
+  // A settled bed holds every body; bodies added on top of it (a chain of two) are held through
+  // their contacts, a body in the air or touching only a side wall is not.
+  World w = test::make_bed(1, 0.002, false, 12000);  // 0.6 s: settled
+  auto count = [](const std::vector<char>& v) { return std::count(v.begin(), v.end(), char{1}); };
+  EXPECT_EQ(count(detached_bodies(w, 0.0, 1e-4)), 0);
+  std::size_t top = 0;
+  for (std::size_t s = 0; s < w.num_spheres(); ++s)
+    if (w.sphere(s).z + w.sphere(s).r > w.sphere(top).z + w.sphere(top).r) top = s;
+  const SphereState t = w.sphere(top);
+  const int single = w.add_template(make_template(Shape::SingleSphere, 0.005, 0, 2500));
+  const double r = 0.005, touch = 1e-5;
+  const int a = w.add_body(single, 1.0, 0, {t.x, t.y, t.z + t.r + r - touch});
+  const int b = w.add_body(single, 1.0, 0, {t.x, t.y, t.z + t.r + 3 * r - 2 * touch});
+  const int c = w.add_body(single, 1.0, 0, {t.x, t.y, t.z + t.r + 0.1});
+  const int d = w.add_body(single, 1.0, 0, {r - touch, 0.06, t.z + 0.1});
+  const std::vector<char> rm = detached_bodies(w, 0.0, 1e-4);
+  EXPECT_EQ(rm[static_cast<std::size_t>(a)], 0);
+  EXPECT_EQ(rm[static_cast<std::size_t>(b)], 0);
+  EXPECT_EQ(rm[static_cast<std::size_t>(c)], 1);
+  EXPECT_EQ(rm[static_cast<std::size_t>(d)], 1);
+  EXPECT_EQ(count(rm), 2);
+  // the gap: a sphere 0.5 gap clear of the chain is held, one 2 gaps clear is not
+  const int e = w.add_body(single, 1.0, 0, {t.x, t.y, t.z + t.r + 5 * r - 2 * touch + 0.5e-4});
+  const int f = w.add_body(single, 1.0, 0, {t.x, t.y, t.z + t.r + 7 * r - 2 * touch + 2.5e-4});
+  const std::vector<char> rm2 = detached_bodies(w, 0.0, 1e-4);
+  EXPECT_EQ(rm2[static_cast<std::size_t>(e)], 0);
+  EXPECT_EQ(rm2[static_cast<std::size_t>(f)], 1);
 }
 
 }  // namespace

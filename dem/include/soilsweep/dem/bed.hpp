@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "soilsweep/dem/config.hpp"
 #include "soilsweep/dem/world.hpp"
@@ -31,6 +32,13 @@ struct Porosity {
 // Porosity of the vertical cylinder of radius `radius` around (cx, cy) between z_lo and z_hi.
 Porosity measure_porosity(const World& w, double cx, double cy, double radius, double z_lo, double z_hi,
                           std::int64_t samples, std::uint64_t seed);
+
+// Bodies not held by the bed: a body belongs to the bed when one of its spheres touches the floor
+// plane z = floor_z (sphere bottom within `gap` of it) or touches (centre distance <= r_i + r_j +
+// gap) a sphere of a body that belongs to it. Returns remove[b] = 1 for every other body: particles
+// in flight, or lifted off by an adhesive plate and left in the air when it withdrew. Inactive and
+// moving geometries are ignored; only the floor anchors the bed.
+std::vector<char> detached_bodies(const World& w, double floor_z, double gap);
 
 // Writes a legacy-VTK polydata file of the spheres (radius, body id, velocity) for ParaView.
 void write_vtk(const World& w, const std::string& path);
