@@ -24,6 +24,7 @@ add_executable(soilsweep
   cmd_match.cpp
   cmd_plot.cpp
   cmd_reproduce.cpp
+  reproduce_fidelity.cpp
   reproduce_figures.cpp
   reproduce_reasons.cpp
   reproduce_report.cpp

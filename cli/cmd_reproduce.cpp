@@ -1,10 +1,11 @@
 // soilsweep reproduce --db FILE [--sweep NAME] [--out docs/reproduction.md] [--figures docs/reproduction]
-//                     [--paper-preset paper] [--zmax 0.1] [--no-figures]
+//                     [--paper-preset paper] [--zmax 0.1] [--fidelity-db DB] [--no-figures]
 // Regenerates the paper reproduction (docs/reproduction.md and its figures) from the results of one
 // sweep in a soil-response database: the p-z curves in the layout of the paper's Figures 10-13, the
 // ranges and trends of section 6 with their statistics, the Figure 14 match (Eq. 6 and L2, by the
 // fitting library's matcher), an agrees/differs table with the likely reasons of each difference,
-// and the measured cost with the projection of the full paper sweep. Every number comes from the
+// the measured cost with the projection of the full paper sweep, and (--fidelity-db) the grid
+// points rerun with the preset's coarsenings undone one at a time. Every number comes from the
 // database (and the paper preset for the projection); the paper's values are in paper_claims.hpp.
 #include <google/protobuf/text_format.h>
 
@@ -32,6 +33,7 @@ using fitting::GridAxis;
 
 struct Args {
   std::string db, sweep, out = "docs/reproduction.md", figures = "docs/reproduction", preset = "paper";
+  std::string fidelity_db;
   double zmax = 0.1;
   int job_threads = 0;
   bool no_figures = false;
@@ -72,6 +74,7 @@ void load(const Args& a, Inputs& in) {
       if (row == jobs.end() || !res) continue;
       Job j;
       j.job_id = r.job_id;
+      j.job_key = r.job_key;
       j.seed = r.seed;
       j.soil.at = {r.static_friction, r.pull_off_force_n, r.precompression_m, r.diameter_m};
       j.soil.k_si = r.k_si;
@@ -89,6 +92,9 @@ void load(const Args& a, Inputs& in) {
       j.dt_s = res->dt_s();
       j.wall_s = res->timings().wall_s();
       j.sphere_steps_per_s = res->timings().sphere_steps_per_s();
+      j.sphere_steps = res->sphere_steps();
+      j.sphere_steps_reused = res->sphere_steps_reused();
+      j.reused_bed = res->reused_bed();
       if (!(j.sphere_steps_per_s > 0) && j.wall_s > 0)
         j.sphere_steps_per_s = static_cast<double>(j.spheres) * static_cast<double>(j.steps) / j.wall_s;
       j.worker_id = r.worker_id;
@@ -263,6 +269,8 @@ void register_reproduce(CLI::App& app) {
                   "Threads each job ran with where its spec says numerics.threads = 0 (the workers' --threads), for the "
                   "per-core rate")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--fidelity-db", a->fidelity_db,
+                  "Database with the fidelity study (sweeps fidelity-*: sweeps/fidelity/, bench/study/run-fidelity-study.sh)");
   cmd->add_flag("--no-figures", a->no_figures, "Write the document without making the figures");
   cmd->callback([a] {
     Inputs in;
@@ -272,6 +280,7 @@ void register_reproduce(CLI::App& app) {
     in.paper_preset_name = a->preset;
     in.job_threads = a->job_threads;
     load(*a, in);
+    if (!a->fidelity_db.empty()) in.study = load_fidelity_study(a->fidelity_db);
     try {
       in.paper_preset = spec::load_sim_spec(a->preset);
     } catch (const spec::SpecError& e) {
@@ -282,6 +291,7 @@ void register_reproduce(CLI::App& app) {
     if (a->preset != "paper") in.command += " --paper-preset " + shell_word(a->preset);
     if (a->job_threads > 0) in.command += " --job-threads " + std::to_string(a->job_threads);
     if (a->zmax != 0.1) in.command += " --zmax " + shell_word(std::to_string(a->zmax));
+    if (!a->fidelity_db.empty()) in.command += " --fidelity-db " + shell_word(a->fidelity_db);
     plan_figures(in);
     field_match(in, a->zmax);
     in.claims = fitting::range_claims(in.results);

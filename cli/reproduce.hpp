@@ -2,6 +2,7 @@
 // `soilsweep reproduce` (cmd_reproduce.cpp): the paper reproduction document from a soil-response
 // database. Shared between the command (data loading, matching), its figures
 // (reproduce_figures.cpp, gnuplot) and its Markdown writer (reproduce_report.cpp).
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -18,11 +19,16 @@ namespace soilsweep::cli::reproduce {
 struct Job {
   fitting::GridSoil soil;  // axis values, fit, porosity (one replicate)
   std::int64_t job_id = 0;
+  std::string job_key;
   std::uint64_t seed = 0;
   v1::SimSpec spec;        // the resolved spec the job ran
   double porosity_mass_based = 0;
   std::int64_t spheres = 0, particles = 0, steps = 0;
   double dt_s = 0, wall_s = 0, sphere_steps_per_s = 0;
+  // JobResult: the sphere-steps this job computed and those of the prepared bed it started from
+  // (0 when the result predates bed reuse: then spheres x steps), "none"/"settled"/"precompressed".
+  std::int64_t sphere_steps = 0, sphere_steps_reused = 0;
+  std::string reused_bed;
   std::string worker_id;
   double started_at = 0, finished_at = 0;
 };
@@ -53,6 +59,27 @@ struct FieldMatch {
   std::string png;
 };
 
+// The fidelity study (--fidelity-db, reproduce_fidelity.cpp): sweeps named fidelity-* that rerun a
+// few grid points with one coarsening of the sweep's preset put back to the paper's value; the
+// sweep fidelity-reference runs them as they are.
+struct FidelityPoint {
+  std::string variant;             // sweep name without "fidelity-"
+  std::string job_key;
+  double friction = 0, pull_off = 0, precompression = 0, diameter = 0;
+  bool done = false, fit_ok = false;
+  std::string failure;             // the job's last error or the fit's message
+  double k_si = NAN, k_lo_si = NAN, k_hi_si = NAN, n = NAN, porosity = NAN, r2 = NAN;
+  double p_ref_pa = NAN;           // the fitted law at the study's reference sinkage
+  double wall_s = 0, sphere_steps = 0;
+  std::int64_t spheres = 0;
+  std::map<std::string, std::string> fields;  // leaf fields of the resolved spec, by path
+};
+struct FidelityStudy {
+  std::string db_path;
+  double z_ref_m = 0.05;           // sinkage at which the laws are compared
+  std::vector<FidelityPoint> points;
+};
+
 struct Inputs {
   std::string db_path, sweep, out_path, figures_dir, paper_preset_name;
   std::string command;  // the one command that regenerates the document
@@ -71,7 +98,13 @@ struct Inputs {
   v1::SimSpec paper_preset;
   bool figures_made = false;
   std::string figures_problem;             // why figures are missing (no gnuplot, --no-figures)
+  FidelityStudy study;                     // empty without --fidelity-db
 };
+
+// Reads the fidelity-* sweeps of `db_path` (throws ExitCode with one line on a bad database).
+FidelityStudy load_fidelity_study(const std::string& db_path);
+// Section "Coarse against higher fidelity" (empty string when there is no study).
+std::string render_fidelity_study(const Inputs& in);
 
 // The sweep's fidelity against the paper preset, read from the stored specs (reproduce_reasons.cpp).
 struct FidelityRow {
@@ -106,6 +139,8 @@ struct Cost {
   bool threads_known = true;
   double wall_mean_s = 0, wall_median_s = 0, wall_min_s = 0, wall_max_s = 0, wall_sum_s = 0;
   double spheres_mean = 0, steps_mean = 0, sphere_steps_mean = 0, sphere_steps_sum = 0;
+  double sphere_steps_independent_sum = 0;  // the same runs each from scratch (computed + reused)
+  int from_scratch = 0, from_settled = 0, from_precompressed = 0;
   double rate_median = 0, rate_min = 0, rate_max = 0;  // sphere-steps per second per job
   double elapsed_s = 0;                                 // sweep created -> finished (or first start -> last end)
   // Paper preset projection.
@@ -128,5 +163,9 @@ bool write_figures(Inputs& in);
 
 // The Markdown document.
 std::string render_report(const Inputs& in);
+
+// printf into a string (up to 1 kB), and a duration in s / min / h, for the document writers.
+std::string f(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+std::string hours(double s);
 
 }  // namespace soilsweep::cli::reproduce

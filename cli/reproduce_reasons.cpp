@@ -254,7 +254,13 @@ Cost cost_of(const Inputs& in) {
     c.wall_sum_s += j.wall_s;
     c.spheres_mean += static_cast<double>(j.spheres);
     c.steps_mean += static_cast<double>(j.steps);
-    c.sphere_steps_sum += static_cast<double>(j.spheres) * static_cast<double>(j.steps);
+    const double computed = j.sphere_steps > 0 ? static_cast<double>(j.sphere_steps)
+                                               : static_cast<double>(j.spheres) * static_cast<double>(j.steps);
+    c.sphere_steps_sum += computed;
+    c.sphere_steps_independent_sum += computed + static_cast<double>(j.sphere_steps_reused);
+    if (j.reused_bed == "settled") ++c.from_settled;
+    else if (j.reused_bed == "precompressed") ++c.from_precompressed;
+    else ++c.from_scratch;
     if (!j.worker_id.empty()) workers.insert(j.worker_id);
     if (j.started_at > 0) first_start = std::min(first_start, j.started_at);
     last_end = std::max(last_end, j.finished_at);

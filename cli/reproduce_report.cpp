@@ -10,12 +10,6 @@
 #include "reproduce.hpp"
 
 namespace soilsweep::cli::reproduce {
-namespace {
-
-namespace fs = std::filesystem;
-using fitting::GridAxis;
-using fitting::Quantity;
-using fitting::Verdict;
 
 std::string f(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 std::string f(const char* fmt, ...) {
@@ -26,6 +20,21 @@ std::string f(const char* fmt, ...) {
   va_end(ap);
   return buf;
 }
+
+std::string hours(double s) {
+  if (!std::isfinite(s)) return "n/a";
+  if (s < 120) return f("%.1f s", s);
+  if (s < 7200) return f("%.1f min", s / 60);
+  return f("%.1f h", s / 3600);
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+using fitting::GridAxis;
+using fitting::Quantity;
+using fitting::Verdict;
+
 
 std::string utc(double unix_s) {
   if (!(unix_s > 0)) return "unknown";
@@ -45,12 +54,6 @@ std::string verdict_cell(Verdict v) { return v == Verdict::agrees ? "**agrees**"
 
 std::string num(double v, const char* fmt = "%.4g") { return std::isfinite(v) ? f(fmt, v) : std::string("n/a"); }
 
-std::string hours(double s) {
-  if (!std::isfinite(s)) return "n/a";
-  if (s < 120) return f("%.1f s", s);
-  if (s < 7200) return f("%.1f min", s / 60);
-  return f("%.1f h", s / 3600);
-}
 
 void summary(const Inputs& in, std::string& md) {
   int a = 0, d = 0, u = 0;
@@ -238,8 +241,15 @@ void cost(const Inputs& in, std::string& md) {
   md += f("| sphere-steps per second | | %.3g | %.3g | %.3g |\n", c.rate_median, c.rate_min, c.rate_max);
   md += f("| spheres | %.0f | | | |\n| steps | %.0f | | | |\n| sphere-steps | %.3g | | | |\n\n", c.spheres_mean,
           c.steps_mean, c.sphere_steps_mean);
-  md += f("Whole sweep: %.3g sphere-steps, %s of job wall time in total, %s from submission to the last result.\n\n",
-          c.sphere_steps_sum, hours(c.wall_sum_s).c_str(), hours(c.elapsed_s).c_str());
+  md += f("Whole sweep: %.3g sphere-steps computed, %s of job wall time in total, %s from submission to the last "
+          "result. Bed reuse (docs/DESIGN.md \"Bed reuse\"): %d jobs ran from scratch, %d from a settled and %d from a "
+          "pre-compressed bed another job had prepared; the same runs each from scratch would have cost %.3g "
+          "sphere-steps (%.1f %% more than computed, reuse saved %.1f %%). The sphere-steps and wall times above are "
+          "those computed, so a job that started from a held bed counts only its own stages.\n\n",
+          c.sphere_steps_sum, hours(c.wall_sum_s).c_str(), hours(c.elapsed_s).c_str(), c.from_scratch, c.from_settled,
+          c.from_precompressed, c.sphere_steps_independent_sum,
+          100.0 * (c.sphere_steps_independent_sum / c.sphere_steps_sum - 1.0),
+          100.0 * (1.0 - c.sphere_steps_sum / c.sphere_steps_independent_sum));
   md += "### Projection of the full `paper` sweep\n\n";
   md += f("The paper preset's bed (%s) holds an estimated **%.3g spheres** at this sweep's mean porosity %.3f "
           "(%.3g at porosity 0.50, %.3g at 0.24). This comes from the bed volume, the triple-sphere union volume and "
@@ -296,6 +306,7 @@ std::string render_report(const Inputs& in) {
   field_match(in, md);
   reasons(in, fi, md);
   cost(in, md);
+  md += render_fidelity_study(in);
   return md;
 }
 

@@ -135,7 +135,8 @@ Statement& Statement::bind(int i, double v) {
 }
 
 Statement& Statement::bind(int i, std::string_view v) {
-  check(db_, sqlite3_bind_text(st_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT), "bind",
+  // a default string_view has no data(): bind the empty string, not SQL NULL
+  check(db_, sqlite3_bind_text(st_, i, v.data() ? v.data() : "", static_cast<int>(v.size()), SQLITE_TRANSIENT), "bind",
         sql_);
   return *this;
 }

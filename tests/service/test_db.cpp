@@ -84,6 +84,25 @@ TEST(Database, SubmitIsOneTransaction) {
   EXPECT_FALSE(db::find_job(d, std::string("k-new")));
 }
 
+TEST(Database, SweepCountsWithoutANameListsEverySweep) {
+  // The default name is a string_view without data: it must mean "all sweeps", not SQL NULL (which
+  // matched nothing).
+  TempDir dir("db");
+  auto d = db::Database::open(dir / "a.db");
+  static const std::string kSpec = "x", kErr = "e";
+  for (const char* name : {"a", "b"}) {
+    db::SweepRow sw{name, "text", std::string(name) + ".textproto", std::string("resolved ") + name};
+    db::submit_sweep(d, sw, {db::NewJob{std::string("key-") + name, 0, 0, 0, 0, 0, kSpec, kErr, {}}}, 1.0);
+  }
+  const auto all = db::sweep_counts(d);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].name, "a");
+  EXPECT_EQ(all[1].name, "b");
+  EXPECT_EQ(db::sweep_counts(d, std::string()).size(), 2u);
+  ASSERT_EQ(db::sweep_counts(d, "b").size(), 1u);
+  EXPECT_EQ(db::sweep_counts(d, "b")[0].total, 1);
+}
+
 TEST(Database, MeasurementsKeepPointsAndProvenance) {
   TempDir dir("db");
   auto d = db::Database::open(dir / "a.db");

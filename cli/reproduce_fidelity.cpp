@@ -1,0 +1,247 @@
+// The fidelity study of `soilsweep reproduce --fidelity-db DB`: grid points of the reproduced sweep
+// rerun with one coarsening of its preset put back to the paper's value (sweeps/fidelity/*.textproto,
+// bench/study/run-fidelity-study.sh). Each variant is compared with the sweep `fidelity-reference`
+// at the same grid point: k, n, porosity and the fitted pressure at one sinkage, and what the variant
+// cost. The reference runs are also checked against the reproduced sweep's own results for the same
+// job keys: they must be equal bit for bit (same spec, seed and thread count).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "common.hpp"
+#include "reproduce.hpp"
+#include "soilsweep/db/database.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/db/results.hpp"
+
+namespace soilsweep::cli::reproduce {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kPrefix = "fidelity-";
+constexpr const char* kReference = "reference";
+
+// Leaf fields of a text-format message by dotted path ("bevameter.speed_m_s" -> "0.025"). Repeated
+// fields get "[i]" appended in the order they appear.
+std::map<std::string, std::string> leaf_fields(const std::string& text) {
+  std::map<std::string, std::string> out;
+  std::vector<std::string> path;
+  std::map<std::string, int> seen;
+  std::istringstream is(text);
+  std::string line;
+  auto trim = [](std::string s) {
+    const auto a = s.find_first_not_of(" \t");
+    const auto b = s.find_last_not_of(" \t\r");
+    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+  };
+  auto joined = [&path](const std::string& leaf) {
+    std::string p;
+    for (const auto& s : path) p += s + ".";
+    return p + leaf;
+  };
+  while (std::getline(is, line)) {
+    line = trim(line);
+    if (line.empty() || line[0] == '#') continue;
+    if (line == "}") {
+      if (!path.empty()) path.pop_back();
+      continue;
+    }
+    if (line.back() == '{') {
+      std::string name = trim(line.substr(0, line.size() - 1));
+      const int i = seen[joined(name)]++;
+      if (i > 0) name.append("[").append(std::to_string(i)).append("]");
+      path.push_back(name);
+      continue;
+    }
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = joined(trim(line.substr(0, colon)));
+    const int i = seen[key]++;
+    if (i > 0) key.append("[").append(std::to_string(i)).append("]");
+    out[key] = trim(line.substr(colon + 1));
+  }
+  return out;
+}
+
+bool same_point(const FidelityPoint& a, const FidelityPoint& b) {
+  auto eq = [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(y)); };
+  return eq(a.friction, b.friction) && eq(a.pull_off, b.pull_off) && eq(a.precompression, b.precompression) &&
+         eq(a.diameter, b.diameter);
+}
+
+// "bevameter.speed_m_s 0.025 (reference 0.1)" for every leaf the variant changes, but not the
+// fields every sweep job has of its own (name).
+std::string changes(const FidelityPoint& v, const FidelityPoint& ref) {
+  std::string out;
+  std::set<std::string> keys;
+  for (const auto& [k, _] : v.fields) keys.insert(k);
+  for (const auto& [k, _] : ref.fields) keys.insert(k);
+  for (const auto& k : keys) {
+    if (k == "name") continue;
+    const auto a = v.fields.find(k), b = ref.fields.find(k);
+    const std::string va = a == v.fields.end() ? "(unset)" : a->second;
+    const std::string vb = b == ref.fields.end() ? "(unset)" : b->second;
+    if (va != vb) out += (out.empty() ? "" : "; ") + ("`" + k + "` " + va + " (reference " + vb + ")");
+  }
+  return out.empty() ? "nothing" : out;
+}
+
+std::string pct(double a, double b) {
+  return std::isfinite(a) && std::isfinite(b) && b != 0 ? f("%+.1f %%", 100.0 * (a / b - 1.0)) : std::string("n/a");
+}
+
+}  // namespace
+
+FidelityStudy load_fidelity_study(const std::string& db_path) {
+  FidelityStudy st;
+  st.db_path = db_path;
+  if (!fs::exists(db_path))
+    throw ExitCode{fail("--fidelity-db " + db_path + ": no such file (bench/study/run-fidelity-study.sh writes it)")};
+  try {
+    auto d = db::Database::open(db_path, {db::OpenMode::ReadOnly});
+    db::ReadTransaction snapshot(d);
+    bool any = false;
+    for (const auto& sw : db::sweep_counts(d)) {
+      if (sw.name.rfind(kPrefix, 0) != 0) continue;
+      any = true;
+      db::ResultFilter flt;
+      flt.sweep = sw.name;
+      const auto results = db::query_results(d, flt);
+      for (const auto& j : db::jobs_of_sweep(d, sw.name)) {
+        FidelityPoint p;
+        p.variant = sw.name.substr(std::string(kPrefix).size());
+        p.job_key = j.job_key;
+        p.friction = j.static_friction;
+        p.pull_off = j.pull_off_force_n;
+        p.precompression = j.precompression_m;
+        p.diameter = j.diameter_m;
+        p.fields = leaf_fields(j.spec_text);
+        p.failure = j.last_error;
+        const auto r = std::find_if(results.begin(), results.end(), [&](const db::ResultView& v) { return v.job_id == j.id; });
+        if (r != results.end()) {
+          p.done = true;
+          p.fit_ok = r->fit_ok;
+          if (!r->fit_ok) p.failure = "fit: " + r->fit_message;
+          p.k_si = r->k_si, p.k_lo_si = r->k_lo_si, p.k_hi_si = r->k_hi_si, p.n = r->n;
+          p.porosity = r->porosity, p.r2 = r->r2, p.wall_s = r->wall_s, p.spheres = r->spheres;
+          if (const auto res = db::stored_result(d, j.id)) {
+            p.sphere_steps = res->sphere_steps() > 0 ? static_cast<double>(res->sphere_steps() + res->sphere_steps_reused())
+                                                     : static_cast<double>(r->spheres) * static_cast<double>(r->steps);
+          }
+          if (p.fit_ok) p.p_ref_pa = p.k_si * std::pow(st.z_ref_m, p.n);
+        }
+        st.points.push_back(std::move(p));
+      }
+    }
+    if (!any) throw ExitCode{fail("--fidelity-db " + db_path + ": no sweep named fidelity-* (sweeps/fidelity/)")};
+  } catch (const db::Error& e) {
+    throw ExitCode{fail("--fidelity-db " + db_path + ": " + e.what())};
+  }
+  return st;
+}
+
+std::string render_fidelity_study(const Inputs& in) {
+  const FidelityStudy& st = in.study;
+  if (st.points.empty()) return {};
+  std::vector<const FidelityPoint*> refs;
+  std::vector<std::string> variants;
+  for (const auto& p : st.points) {
+    if (p.variant == kReference) refs.push_back(&p);
+    else if (std::find(variants.begin(), variants.end(), p.variant) == variants.end()) variants.push_back(p.variant);
+  }
+  std::string md = "## 8. Coarse against higher fidelity\n\n";
+  md += "Grid points of this sweep rerun with one coarsening of its preset put back to the paper's value at a time "
+        "(`" + fs::path(st.db_path).filename().string() + "`, sweeps `fidelity-*`: sweeps/fidelity/, run by "
+        "bench/study/run-fidelity-study.sh). A full `paper` run costs hours per job on this machine (section 7), so "
+        "the coarsenings are undone one by one; each row says what it changes, read from the stored specs. p(z) is "
+        "the fitted law at z = " + f("%g", st.z_ref_m) + " m (k and n trade off against each other; the pressure "
+        "they predict does not). Sphere-steps are those of the run from scratch (bed reuse counted in).\n\n";
+  if (refs.empty()) return md + "*No `fidelity-reference` sweep: nothing to compare with.*\n\n";
+  // The reference runs against this sweep's own results with the same job key.
+  int same = 0, compared = 0;
+  std::string diffs;
+  for (const auto* r : refs) {
+    const auto j = std::find_if(in.jobs.begin(), in.jobs.end(), [&](const Job& x) { return x.job_key == r->job_key; });
+    if (j == in.jobs.end() || !r->fit_ok) continue;
+    ++compared;
+    if (j->soil.k_si == r->k_si && j->soil.n == r->n && j->soil.porosity == r->porosity) ++same;
+    else diffs += f(" job %s: k %.17g vs %.17g, n %.17g vs %.17g;", r->job_key.substr(0, 12).c_str(), j->soil.k_si, r->k_si,
+                    j->soil.n, r->n);
+  }
+  md += compared == 0 ? std::string("The reference runs have no counterpart in this sweep (other job keys).\n\n")
+                      : f("The %d reference runs have the job keys of this sweep's own runs: %d of %d equal them bit for "
+                          "bit in k, n and porosity (runs made independently, in another database, from other "
+                          "beds' checkpoints or from scratch).",
+                          compared, same, compared) + diffs + "\n\n";
+  md += "| grid point | variant | changes | k, kN/m^(n+2) [95 %] | n | porosity | p(z), kPa | p(z) vs reference | "
+        "k vs ref. | n - n_ref | spheres | sphere-steps | wall |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  struct Worst { double dp = 0, dk = 0, dn = 0, dphi = 0, cost = 0; int n = 0, failed = 0; };
+  std::map<std::string, Worst> worst;
+  for (const auto* r : refs) {
+    const std::string at = f("SF %g, POF %g N, PC %g m, D %g m", r->friction, r->pull_off, r->precompression, r->diameter);
+    auto row = [&](const FidelityPoint& p, const std::string& what) {
+      if (!p.fit_ok) {
+        md += "| " + at + " | " + p.variant + " | " + what + " | " + (p.done ? "" : "not run: ") + p.failure +
+              " | | | | | | | | | |\n";
+        return;
+      }
+      md += "| " + at + " | " + p.variant + " | " + what + " | " +
+            f("%.4g [%.4g, %.4g]", p.k_si / 1e3, p.k_lo_si / 1e3, p.k_hi_si / 1e3) + " | " + f("%.3f", p.n) + " | " +
+            f("%.4f", p.porosity) + " | " + f("%.4g", p.p_ref_pa / 1e3) + " | " +
+            (&p == r ? std::string("") : pct(p.p_ref_pa, r->p_ref_pa)) + " | " + (&p == r ? std::string("") : pct(p.k_si, r->k_si)) +
+            " | " + (&p == r || !r->fit_ok ? std::string("") : f("%+.3f", p.n - r->n)) + " | " +
+            f("%lld", static_cast<long long>(p.spheres)) + " | " + f("%.3g", p.sphere_steps) + " | " + hours(p.wall_s) + " |\n";
+    };
+    row(*r, "nothing");
+    for (const auto& v : variants)
+      for (const auto& p : st.points)
+        if (p.variant == v && same_point(p, *r)) {
+          row(p, changes(p, *r));
+          Worst& w = worst[v];
+          if (!p.fit_ok || !r->fit_ok) {
+            ++w.failed;
+            continue;
+          }
+          ++w.n;
+          w.dp = std::max(w.dp, std::abs(p.p_ref_pa / r->p_ref_pa - 1.0));
+          w.dk = std::max(w.dk, std::abs(p.k_si / r->k_si - 1.0));
+          w.dn = std::max(w.dn, std::abs(p.n - r->n));
+          w.dphi = std::max(w.dphi, std::abs(p.porosity - r->porosity));
+          if (r->sphere_steps > 0) w.cost += p.sphere_steps / r->sphere_steps;
+        }
+  }
+  md += "\n| variant | points | largest change of p(z) | of k | of n | of porosity | cost vs reference |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const auto& v : variants) {
+    const Worst& w = worst[v];
+    md += "| " + v + " | " + f("%d", w.n) + (w.failed ? f(" (+%d without a fit)", w.failed) : std::string()) + " | " +
+          f("%.1f %%", 100 * w.dp) + " | " + f("%.1f %%", 100 * w.dk) + " | " + f("%.3f", w.dn) + " | " +
+          f("%.4f", w.dphi) + " | " + (w.n ? f("%.2gx", w.cost / w.n) : std::string("n/a")) + " |\n";
+  }
+  md += "\nThe plate-size trend at these points (p(z) of the 0.2 m plate over the 0.4 m plate, same soil):\n\n"
+        "| soil | variant | p(z) 0.2 m / 0.4 m |\n|---|---|---|\n";
+  std::vector<std::string> all = {kReference};
+  all.insert(all.end(), variants.begin(), variants.end());
+  for (const auto* small : refs) {
+    if (std::abs(small->diameter - 0.2) > 1e-9) continue;
+    for (const auto& v : all) {
+      const FidelityPoint *a = nullptr, *b = nullptr;
+      for (const auto& p : st.points) {
+        if (p.variant != v || std::abs(p.friction - small->friction) > 1e-9 || std::abs(p.pull_off - small->pull_off) > 1e-9 ||
+            std::abs(p.precompression - small->precompression) > 1e-9)
+          continue;
+        if (std::abs(p.diameter - 0.2) < 1e-9) a = &p;
+        if (std::abs(p.diameter - 0.4) < 1e-9) b = &p;
+      }
+      if (!a || !b || !a->fit_ok || !b->fit_ok) continue;
+      md += f("| SF %g, POF %g N, PC %g m | %s | %.3f |\n", small->friction, small->pull_off, small->precompression,
+              v.c_str(), a->p_ref_pa / b->p_ref_pa);
+    }
+  }
+  return md + "\n";
+}
+
+}  // namespace soilsweep::cli::reproduce
