@@ -4,12 +4,13 @@
 // at the same grid point: k, n, porosity and the fitted pressure at one sinkage, and what the variant
 // cost. The reference runs are also checked against the reproduced sweep's own results for the same
 // job keys: they must be equal bit for bit (same spec, seed and thread count).
+#include <google/protobuf/text_format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <set>
-#include <sstream>
 
 #include "common.hpp"
 #include "reproduce.hpp"
@@ -24,45 +25,34 @@ namespace fs = std::filesystem;
 constexpr const char* kPrefix = "fidelity-";
 constexpr const char* kReference = "reference";
 
-// Leaf fields of a text-format message by dotted path ("bevameter.speed_m_s" -> "0.025"). Repeated
-// fields get "[i]" appended in the order they appear.
+// Leaf fields of a stored spec (text format) by dotted path ("bevameter.speed_m_s" -> "0.025");
+// elements of repeated fields get "[i]". Unparseable text gives one entry "(spec)".
+void leaves(const google::protobuf::Message& m, const std::string& prefix, std::map<std::string, std::string>& out) {
+  const auto* refl = m.GetReflection();
+  std::vector<const google::protobuf::FieldDescriptor*> fields;
+  refl->ListFields(m, &fields);
+  for (const auto* fd : fields) {
+    const std::string path = prefix + fd->name();
+    const int count = fd->is_repeated() ? refl->FieldSize(m, fd) : 1;
+    for (int i = 0; i < count; ++i) {
+      std::string at = path;
+      if (fd->is_repeated()) at.append("[").append(std::to_string(i)).append("]");
+      if (fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE) {
+        leaves(fd->is_repeated() ? refl->GetRepeatedMessage(m, fd, i) : refl->GetMessage(m, fd), at + ".", out);
+      } else {
+        std::string v;
+        google::protobuf::TextFormat::PrintFieldValueToString(m, fd, fd->is_repeated() ? i : -1, &v);
+        out[at] = v;
+      }
+    }
+  }
+}
+
 std::map<std::string, std::string> leaf_fields(const std::string& text) {
   std::map<std::string, std::string> out;
-  std::vector<std::string> path;
-  std::map<std::string, int> seen;
-  std::istringstream is(text);
-  std::string line;
-  auto trim = [](std::string s) {
-    const auto a = s.find_first_not_of(" \t");
-    const auto b = s.find_last_not_of(" \t\r");
-    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-  };
-  auto joined = [&path](const std::string& leaf) {
-    std::string p;
-    for (const auto& s : path) p += s + ".";
-    return p + leaf;
-  };
-  while (std::getline(is, line)) {
-    line = trim(line);
-    if (line.empty() || line[0] == '#') continue;
-    if (line == "}") {
-      if (!path.empty()) path.pop_back();
-      continue;
-    }
-    if (line.back() == '{') {
-      std::string name = trim(line.substr(0, line.size() - 1));
-      const int i = seen[joined(name)]++;
-      if (i > 0) name.append("[").append(std::to_string(i)).append("]");
-      path.push_back(name);
-      continue;
-    }
-    const auto colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string key = joined(trim(line.substr(0, colon)));
-    const int i = seen[key]++;
-    if (i > 0) key.append("[").append(std::to_string(i)).append("]");
-    out[key] = trim(line.substr(colon + 1));
-  }
+  v1::SimSpec spec;
+  if (!google::protobuf::TextFormat::ParseFromString(text, &spec)) out["(spec)"] = text;
+  else leaves(spec, "", out);
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "soilsweep/db/database.hpp"
@@ -89,10 +90,16 @@ std::vector<Soil> planted_soils(const Plant& p) {
   return out;
 }
 
-fs::path write_database(const fs::path& dir, const std::vector<Soil>& soils) {
-  const fs::path path = dir / "soils.db";
+// The soils as the results of one sweep (`sweep`, job keys key(i)) in the database `file` of `dir`;
+// `edit` changes every job's spec (a fidelity variant).
+fs::path write_database(const fs::path& dir, const std::vector<Soil>& soils, const std::string& file = "soils.db",
+                        const std::string& sweep = "planted",
+                        const std::function<std::string(size_t)>& key = [](size_t i) { return "job-" + std::to_string(i); },
+                        const std::function<void(v1::SimSpec&)>& edit = {}) {
+  const fs::path path = dir / file;
   auto d = db::Database::open(path.string());
-  const v1::SimSpec base = spec::load_sim_spec(std::string(SOILSWEEP_SOURCE_DIR) + "/presets/paper.textproto");
+  v1::SimSpec base = spec::load_sim_spec(std::string(SOILSWEEP_SOURCE_DIR) + "/presets/paper.textproto");
+  if (edit) edit(base);
   std::vector<db::NewJob> jobs;
   for (size_t i = 0; i < soils.size(); ++i) {
     v1::SimSpec s = base;
@@ -101,7 +108,7 @@ fs::path write_database(const fs::path& dir, const std::vector<Soil>& soils) {
     s.mutable_bed()->set_precompression_m(soils[i].at[2]);
     s.mutable_bevameter()->set_diameter_m(soils[i].at[3]);
     db::NewJob j;
-    j.job_key = "job-" + std::to_string(i);
+    j.job_key = key(i);
     j.static_friction = soils[i].at[0];
     j.pull_off_force_n = soils[i].at[1];
     j.precompression_m = soils[i].at[2];
@@ -111,7 +118,7 @@ fs::path write_database(const fs::path& dir, const std::vector<Soil>& soils) {
     j.engine_version = "test";
     jobs.push_back(j);
   }
-  db::submit_sweep(d, db::SweepRow{"planted", "", "", ""}, jobs, 1.0);
+  db::submit_sweep(d, db::SweepRow{sweep, "", "", ""}, jobs, 1.0);
   db::Transaction tx(d);
   for (size_t i = 0; i < soils.size(); ++i) {
     auto row = db::find_job(d, jobs[i].job_key);
@@ -317,6 +324,52 @@ TEST_F(ReproduceCommand, SeveralSweepsNeedSweepName) {
   const Proc ok = run("reproduce --db " + db.string() + " --sweep planted --out " + out + " --no-figures");
   EXPECT_EQ(ok.rc, 0) << ok.err;
   EXPECT_NE(slurp(out).find("--sweep planted"), std::string::npos);
+}
+
+TEST_F(ReproduceCommand, FidelityStudyComparesEachVariantWithTheReference) {
+  // The study's reference reruns four grid points of the sweep under the sweep's own job keys; a
+  // variant with the plate speed changed is planted 10 % stiffer in k (n unchanged), so p(z) is too.
+  const std::vector<Soil> all = planted_soils(Plant{});
+  const fs::path db = write_database(dir_, all);
+  std::vector<Soil> points;
+  std::vector<size_t> index;
+  for (size_t i = 0; i < all.size(); ++i)
+    if (all[i].at[0] == 0.6 && (all[i].at[1] == 0 || all[i].at[1] == -60) && all[i].at[2] == 0.15) {
+      points.push_back(all[i]);
+      index.push_back(i);
+    }
+  ASSERT_EQ(points.size(), 4u);
+  auto ref_key = [&](size_t i) { return "job-" + std::to_string(index[i]); };
+  std::vector<Soil> stiffer = points;
+  for (auto& p : stiffer) p.k *= 1.10;
+  auto same_as_sweep = [&](std::vector<Soil> ref) {
+    write_database(dir_, ref, "fidelity.db", "fidelity-reference", ref_key);
+    write_database(dir_, stiffer, "fidelity.db", "fidelity-speed", [](size_t i) { return "speed-" + std::to_string(i); },
+                   [](v1::SimSpec& s) { s.mutable_bevameter()->set_speed_m_s(0.0125); });
+    const Proc r = run("reproduce --db " + db.string() + " --out " + (dir_ / "doc.md").string() +
+                       " --no-figures --fidelity-db " + (dir_ / "fidelity.db").string());
+    EXPECT_EQ(r.rc, 0) << r.err;
+    const std::string doc = slurp(dir_ / "doc.md");
+    fs::remove(dir_ / "fidelity.db");
+    return doc;
+  };
+  const std::string doc = same_as_sweep(points);
+  const std::string sec = doc.substr(doc.find("## 8. Coarse against higher fidelity"));
+  EXPECT_NE(sec.find("4 of 4 equal them bit for bit"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("`bevameter.speed_m_s` 0.0125 (reference 0.025)"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("| speed | 4 | 10.0 % | 10.0 % | 0.000 | 0.0000 |"), std::string::npos) << sec;
+  EXPECT_NE(doc.find("--fidelity-db "), std::string::npos);
+  // A reference that is not the sweep's own result is reported, with the job.
+  std::vector<Soil> off = points;
+  off[2].k = std::nextafter(off[2].k, 2 * off[2].k);
+  const std::string doc2 = same_as_sweep(off);
+  EXPECT_NE(doc2.find("3 of 4 equal them bit for bit"), std::string::npos);
+  EXPECT_NE(doc2.find("job " + ref_key(2) + ":"), std::string::npos);
+  // No fidelity sweep in the file: one line, non-zero exit.
+  const Proc bad = run("reproduce --db " + db.string() + " --out " + (dir_ / "doc3.md").string() +
+                       " --no-figures --fidelity-db " + db.string());
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_NE(bad.err.find("no sweep named fidelity-*"), std::string::npos) << bad.err;
 }
 
 TEST_F(ReproduceCommand, MissingDatabaseIsOneLineError) {
