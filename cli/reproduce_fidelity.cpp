@@ -148,7 +148,8 @@ std::string render_fidelity_study(const Inputs& in) {
         "bench/study/run-fidelity-study.sh). A full `paper` run costs hours per job on this machine (section 7), so "
         "the coarsenings are undone one by one; each row says what it changes, read from the stored specs. p(z) is "
         "the fitted law at z = " + f("%g", st.z_ref_m) + " m (k and n trade off against each other; the pressure "
-        "they predict does not). Sphere-steps are those of the run from scratch (bed reuse counted in).\n\n";
+        "they predict does not). Sphere-steps are those of the run from scratch (bed reuse counted in); wall is the "
+        "job's own wall time, which includes waiting for a core where the study shared the machine.\n\n";
   if (refs.empty()) return md + "*No `fidelity-reference` sweep: nothing to compare with.*\n\n";
   // The reference runs against this sweep's own results with the same job key.
   int same = 0, compared = 0;
@@ -174,8 +175,8 @@ std::string render_fidelity_study(const Inputs& in) {
     const std::string at = f("SF %g, POF %g N, PC %g m, D %g m", r->friction, r->pull_off, r->precompression, r->diameter);
     auto row = [&](const FidelityPoint& p, const std::string& what) {
       if (!p.fit_ok) {
-        md += "| " + at + " | " + p.variant + " | " + what + " | " + (p.done ? "" : "not run: ") + p.failure +
-              " | | | | | | | | | |\n";
+        const std::string why = p.done ? p.failure : p.failure.empty() ? std::string("not run") : "failed: " + p.failure;
+        md += "| " + at + " | " + p.variant + " | " + what + " | " + why + " | | | | | | | | | |\n";
         return;
       }
       md += "| " + at + " | " + p.variant + " | " + what + " | " +
@@ -207,9 +208,10 @@ std::string render_fidelity_study(const Inputs& in) {
         "|---|---|---|---|---|---|---|\n";
   for (const auto& v : variants) {
     const Worst& w = worst[v];
-    md += "| " + v + " | " + f("%d", w.n) + (w.failed ? f(" (+%d without a fit)", w.failed) : std::string()) + " | " +
-          f("%.1f %%", 100 * w.dp) + " | " + f("%.1f %%", 100 * w.dk) + " | " + f("%.3f", w.dn) + " | " +
-          f("%.4f", w.dphi) + " | " + (w.n ? f("%.2gx", w.cost / w.n) : std::string("n/a")) + " |\n";
+    md += "| " + v + " | " + f("%d", w.n) + (w.failed ? f(" (+%d without a fit)", w.failed) : std::string()) + " | ";
+    if (w.n == 0) md += "n/a | n/a | n/a | n/a | n/a |\n";
+    else md += f("%.1f %%", 100 * w.dp) + " | " + f("%.1f %%", 100 * w.dk) + " | " + f("%.3f", w.dn) + " | " +
+               f("%.4f", w.dphi) + " | " + f("%.2gx", w.cost / w.n) + " |\n";
   }
   md += "\nThe plate-size trend at these points (p(z) of the 0.2 m plate over the 0.4 m plate, same soil):\n\n"
         "| soil | variant | p(z) 0.2 m / 0.4 m |\n|---|---|---|\n";

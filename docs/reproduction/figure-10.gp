@@ -1,8 +1,8 @@
 set terminal pngcairo size 1520,1210 enhanced font ',10'
 set output 'docs/reproduction/figure-10.png'
 set multiplot layout 4,4 rowsfirst margins 0.06,0.98,0.05,0.934 spacing 0.06,0.062 title 'Figure 10 layout: pre-compression 0.1 m, plate 0.2 m (paper: 0.100 m, 0.2 m), sweep paper-coarse. Pull-off force (POF) across, static friction (SF) down' noenhanced
-set xrange [0:148.897]
-set yrange [0:654.667]
+set xrange [0:143.9]
+set yrange [0:639.421]
 set grid
 set key left top samplen 1 spacing 0.9 font ',8'
 set xlabel 'sinkage z [mm]' offset 0,0.5
@@ -12,22 +12,22 @@ plot 'docs/reproduction/figure-10.dat' index 0 using 1:2 with points pt 7 ps 0.3
      'docs/reproduction/figure-10.dat' index 1 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 638, n = 0.98'
 set title 'SF 0.2, POF -20 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 2 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 3 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 39950877690375442530304, n = 25.61'
+     'docs/reproduction/figure-10.dat' index 3 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1750, n = 0.97'
 set title 'SF 0.2, POF -40 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 4 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 5 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 881, n = 2.80'
+     'docs/reproduction/figure-10.dat' index 5 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1005, n = 0.56'
 set title 'SF 0.2, POF -60 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 6 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 7 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1268, n = 0.56'
+     'docs/reproduction/figure-10.dat' index 7 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1271, n = 0.56'
 set title 'SF 0.4, POF 0 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 8 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
      'docs/reproduction/figure-10.dat' index 9 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1491, n = 0.89'
 set title 'SF 0.4, POF -20 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 10 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 11 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1951, n = 0.73'
+     'docs/reproduction/figure-10.dat' index 11 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1946, n = 0.73'
 set title 'SF 0.4, POF -40 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 12 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 13 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1946, n = 0.62'
+     'docs/reproduction/figure-10.dat' index 13 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1957, n = 0.62'
 set title 'SF 0.4, POF -60 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 14 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
      'docs/reproduction/figure-10.dat' index 15 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1793, n = 0.62'
@@ -36,10 +36,10 @@ plot 'docs/reproduction/figure-10.dat' index 16 using 1:2 with points pt 7 ps 0.
      'docs/reproduction/figure-10.dat' index 17 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2417, n = 1.07'
 set title 'SF 0.6, POF -20 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 18 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 19 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2263, n = 0.72'
+     'docs/reproduction/figure-10.dat' index 19 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2290, n = 0.72'
 set title 'SF 0.6, POF -40 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 20 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 21 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1739, n = 0.67'
+     'docs/reproduction/figure-10.dat' index 21 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1730, n = 0.67'
 set title 'SF 0.6, POF -60 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 22 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
      'docs/reproduction/figure-10.dat' index 23 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1475, n = 0.60'
@@ -48,11 +48,11 @@ plot 'docs/reproduction/figure-10.dat' index 24 using 1:2 with points pt 7 ps 0.
      'docs/reproduction/figure-10.dat' index 25 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1222, n = 0.76'
 set title 'SF 0.8, POF -20 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 26 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 27 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2781, n = 0.90'
+     'docs/reproduction/figure-10.dat' index 27 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2622, n = 0.88'
 set title 'SF 0.8, POF -40 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 28 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 29 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1670, n = 0.60'
+     'docs/reproduction/figure-10.dat' index 29 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 1932, n = 0.65'
 set title 'SF 0.8, POF -60 N' noenhanced
 plot 'docs/reproduction/figure-10.dat' index 30 using 1:2 with points pt 7 ps 0.35 lc rgb '#1f77b4' title 'DEM', \
-     'docs/reproduction/figure-10.dat' index 31 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2444, n = 0.71'
+     'docs/reproduction/figure-10.dat' index 31 using 1:2 with lines lw 2 lc rgb '#d62728' title 'k = 2394, n = 0.71'
 unset multiplot

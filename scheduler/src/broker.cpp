@@ -392,8 +392,11 @@ void Broker::run(const std::atomic<bool>& stop) {
       auto& mon = k == 2 ? mon_w : mon_c;
       std::vector<zmq::message_t> ev;
       if (zmq::recv_multipart(mon, std::back_inserter(ev), zmq::recv_flags::dontwait) && ev.size() == 2) {
-        spdlog::info("scheduler: {} connection {} closed (peer left, or sent a frame above {} bytes)",
-                     k == 2 ? "worker" : "client", ev[1].to_string(), cfg_.max_message_bytes);
+        // every client request (submit, status, cancel, the sweep command's progress poll) is its
+        // own connection: its close is routine, a worker's is news
+        spdlog::log(k == 2 ? spdlog::level::info : spdlog::level::debug,
+                    "scheduler: {} connection {} closed (peer left, or sent a frame above {} bytes)",
+                    k == 2 ? "worker" : "client", ev[1].to_string(), cfg_.max_message_bytes);
       }
     }
   }
