@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/expand.hpp"
 #include "soilsweep/spec/spec.hpp"
 
@@ -90,7 +91,7 @@ void register_spec(CLI::App& app) {
       if (is_sweep_file(vargs->source)) {
         v1::SweepSpec sweep = spec::load_sweep_spec(vargs->source);
         for (const auto& set : vargs->sets) spec::apply_set(*sweep.mutable_base(), set, "--set");
-        auto jobs = scheduler::expand_sweep(sweep, vargs->source, SOILSWEEP_VERSION,
+        auto jobs = scheduler::expand_sweep(sweep, vargs->source, dem::engine_version(),
                                             std::filesystem::path(vargs->source).parent_path().string());
         std::printf("%s: valid SweepSpec '%s', %zu jobs\n", vargs->source.c_str(), sweep.name().c_str(), jobs.size());
       } else {

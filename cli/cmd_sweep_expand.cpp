@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/expand.hpp"
 #include "soilsweep/spec/spec.hpp"
 
@@ -32,7 +33,7 @@ void register_sweep_expand(CLI::App& app) {
   cmd->callback([args] {
     try {
       v1::SweepSpec sweep;
-      auto jobs = scheduler::expand_sweep_file(args->file, SOILSWEEP_VERSION, &sweep);
+      auto jobs = scheduler::expand_sweep_file(args->file, dem::engine_version(), &sweep);
       std::printf("sweep '%s': %zu jobs", sweep.name().c_str(), jobs.size());
       if (sweep.axes_size() > 0) {
         std::printf(" (");

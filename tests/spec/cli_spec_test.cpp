@@ -1,6 +1,8 @@
 // The CLI's spec commands as a user runs them: exit codes and one-line errors naming the field.
 #include <gtest/gtest.h>
 
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/scheduler/expand.hpp"
 #include "test_util.hpp"
 
 namespace soilsweep {
@@ -31,6 +33,18 @@ TEST(Cli, SweepExpandPaperReports288) {
                      "bevameter.diameter_m"),
             std::string::npos)
       << out;
+}
+
+TEST(Cli, SweepExpandPrintsTheKeysTheSchedulerStores) {
+  // The scheduler keys jobs with the DEM engine's version (results of another engine are not
+  // reused); `sweep expand --keys` must print those keys, not ones made with the program version.
+  const std::string file = SOILSWEEP_SOURCE_DIR "/sweeps/quick.textproto";
+  const auto jobs = scheduler::expand_sweep_file(file, dem::engine_version());
+  ASSERT_FALSE(jobs.empty());
+  std::string out;
+  ASSERT_EQ(test::run(kBin + " sweep expand " + file + " --keys --show 2", &out), 0) << out;
+  EXPECT_NE(out.find(jobs[0].job_key()), std::string::npos) << out;
+  EXPECT_NE(out.find(jobs[1].job_key()), std::string::npos) << out;
 }
 
 TEST(Cli, SpecShowAppliesSet) {
