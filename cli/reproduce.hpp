@@ -105,6 +105,9 @@ struct Inputs {
 FidelityStudy load_fidelity_study(const std::string& db_path);
 // Section "Coarse against higher fidelity" (empty string when there is no study).
 std::string render_fidelity_study(const Inputs& in);
+// What the study measured for the variants that change the spec field `field` (dotted path), as one
+// sentence to append to a hypothesis; empty when no variant changes it.
+std::string fidelity_evidence(const Inputs& in, const std::string& field);
 
 // The sweep's fidelity against the paper preset, read from the stored specs (reproduce_reasons.cpp).
 struct FidelityRow {

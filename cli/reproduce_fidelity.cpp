@@ -83,6 +83,32 @@ std::string pct(double a, double b) {
   return std::isfinite(a) && std::isfinite(b) && b != 0 ? f("%+.1f %%", 100.0 * (a / b - 1.0)) : std::string("n/a");
 }
 
+// The largest changes of one variant against the reference over the grid points both have.
+struct Worst {
+  double dp = 0, dk = 0, dn = 0, dphi = 0, cost = 0;
+  int n = 0, failed = 0;
+};
+Worst summarize(const FidelityStudy& st, const std::string& variant) {
+  Worst w;
+  for (const auto& r : st.points) {
+    if (r.variant != kReference) continue;
+    for (const auto& p : st.points) {
+      if (p.variant != variant || !same_point(p, r)) continue;
+      if (!p.fit_ok || !r.fit_ok) {
+        ++w.failed;
+        continue;
+      }
+      ++w.n;
+      w.dp = std::max(w.dp, std::abs(p.p_ref_pa / r.p_ref_pa - 1.0));
+      w.dk = std::max(w.dk, std::abs(p.k_si / r.k_si - 1.0));
+      w.dn = std::max(w.dn, std::abs(p.n - r.n));
+      w.dphi = std::max(w.dphi, std::abs(p.porosity - r.porosity));
+      if (r.sphere_steps > 0) w.cost += p.sphere_steps / r.sphere_steps;
+    }
+  }
+  return w;
+}
+
 }  // namespace
 
 FidelityStudy load_fidelity_study(const std::string& db_path) {
@@ -169,8 +195,6 @@ std::string render_fidelity_study(const Inputs& in) {
                           compared, same, compared) + diffs + "\n\n";
   md += "| grid point | variant | changes | k, kN/m^(n+2) [95 %] | n | porosity | p(z), kPa | p(z) vs reference | "
         "k vs ref. | n - n_ref | spheres | sphere-steps | wall |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  struct Worst { double dp = 0, dk = 0, dn = 0, dphi = 0, cost = 0; int n = 0, failed = 0; };
-  std::map<std::string, Worst> worst;
   for (const auto* r : refs) {
     const std::string at = f("SF %g, POF %g N, PC %g m, D %g m", r->friction, r->pull_off, r->precompression, r->diameter);
     auto row = [&](const FidelityPoint& p, const std::string& what) {
@@ -189,25 +213,12 @@ std::string render_fidelity_study(const Inputs& in) {
     row(*r, "nothing");
     for (const auto& v : variants)
       for (const auto& p : st.points)
-        if (p.variant == v && same_point(p, *r)) {
-          row(p, changes(p, *r));
-          Worst& w = worst[v];
-          if (!p.fit_ok || !r->fit_ok) {
-            ++w.failed;
-            continue;
-          }
-          ++w.n;
-          w.dp = std::max(w.dp, std::abs(p.p_ref_pa / r->p_ref_pa - 1.0));
-          w.dk = std::max(w.dk, std::abs(p.k_si / r->k_si - 1.0));
-          w.dn = std::max(w.dn, std::abs(p.n - r->n));
-          w.dphi = std::max(w.dphi, std::abs(p.porosity - r->porosity));
-          if (r->sphere_steps > 0) w.cost += p.sphere_steps / r->sphere_steps;
-        }
+        if (p.variant == v && same_point(p, *r)) row(p, changes(p, *r));
   }
   md += "\n| variant | points | largest change of p(z) | of k | of n | of porosity | cost vs reference |\n"
         "|---|---|---|---|---|---|---|\n";
   for (const auto& v : variants) {
-    const Worst& w = worst[v];
+    const Worst w = summarize(st, v);
     md += "| " + v + " | " + f("%d", w.n) + (w.failed ? f(" (+%d without a fit)", w.failed) : std::string()) + " | ";
     if (w.n == 0) md += "n/a | n/a | n/a | n/a | n/a |\n";
     else md += f("%.1f %%", 100 * w.dp) + " | " + f("%.1f %%", 100 * w.dk) + " | " + f("%.3f", w.dn) + " | " +
@@ -234,6 +245,30 @@ std::string render_fidelity_study(const Inputs& in) {
     }
   }
   return md + "\n";
+}
+
+std::string fidelity_evidence(const Inputs& in, const std::string& field) {
+  const FidelityStudy& st = in.study;
+  const FidelityPoint* ref = nullptr;
+  for (const auto& p : st.points)
+    if (p.variant == kReference) ref = &p;
+  if (!ref) return {};
+  std::vector<std::string> done;
+  std::string out;
+  for (const auto& p : st.points) {
+    if (p.variant == kReference || std::find(done.begin(), done.end(), p.variant) != done.end()) continue;
+    const auto a = p.fields.find(field), b = ref->fields.find(field);
+    const std::string va = a == p.fields.end() ? "" : a->second, vb = b == ref->fields.end() ? "" : b->second;
+    if (va == vb) continue;
+    done.push_back(p.variant);
+    const Worst w = summarize(st, p.variant);
+    out += out.empty() ? " **Measured** (section 8): " : "; ";
+    out += "`" + field + "` " + va + " instead of " + vb + " (variant " + p.variant + ") ";
+    if (w.n == 0) out += f("gave no fit (%d run(s) failed)", w.failed);
+    else out += f("changes p(%g m) by at most %.1f %%, k %.1f %%, n %.3f over %d point(s)", st.z_ref_m, 100 * w.dp,
+                  100 * w.dk, w.dn, w.n);
+  }
+  return out.empty() ? out : out + ".";
 }
 
 }  // namespace soilsweep::cli::reproduce

@@ -226,7 +226,17 @@ void reasons(const Inputs& in, const Fidelity& fi, std::string& md) {
     return;
   }
   md += table + "\n";
-  for (std::size_t i = 0; i < all.size(); ++i) md += f("- **H%zu.** ", i + 1) + all[i] + "\n";
+  // The hypotheses the fidelity study (--fidelity-db) put to the test, by the spec field it changed.
+  static const std::pair<const char*, const char*> kTested[] = {{"Plate speed", "bevameter.speed_m_s"},
+                                                                {"Particle scale", "particle.sphere_radius_m"},
+                                                                {"Bed depth", "bed.top_layer_height_m"},
+                                                                {"Confinement", "bed.box_length_x_m"}};
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    std::string h = all[i];
+    for (const auto& [title, field] : kTested)
+      if (h.rfind(title, 0) == 0) h += fidelity_evidence(in, field);
+    md += f("- **H%zu.** ", i + 1) + h + "\n";
+  }
   md += "\n";
 }
 
