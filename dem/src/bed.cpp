@@ -17,37 +17,25 @@ struct Ball {
   double x, y, z, r;
 };
 
-// Sparse uniform grid of balls keyed by integer cell coordinates.
-class BallGrid {
+// Sparse uniform grid keyed by integer cell coordinates: the insertion's and the porosity probe's
+// balls, and detached_bodies' sphere indices.
+template <class T>
+class CellGrid {
  public:
-  explicit BallGrid(double cell) : cs_(cell) {}
-  void add(const Ball& b) { cells_[key(ix(b.x), ix(b.y), ix(b.z))].push_back(b); }
-  bool overlaps(const Ball& b) const {
-    const int cx = ix(b.x), cy = ix(b.y), cz = ix(b.z);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          auto it = cells_.find(key(cx + dx, cy + dy, cz + dz));
-          if (it == cells_.end()) continue;
-          for (const Ball& o : it->second) {
-            const double ex = b.x - o.x, ey = b.y - o.y, ez = b.z - o.z, rr = b.r + o.r;
-            if (ex * ex + ey * ey + ez * ez < rr * rr) return true;
-          }
-        }
-    return false;
-  }
-  // true when point p lies inside any ball (balls no larger than half a cell)
-  bool contains(double x, double y, double z) const {
+  explicit CellGrid(double cell) : cs_(cell) {}
+  void add(double x, double y, double z, const T& item) { cells_[key(ix(x), ix(y), ix(z))].push_back(item); }
+  // Calls stop(item) for every item in the 27 cells around (x, y, z), z slowest, in insertion order
+  // within a cell, until it returns true; returns whether it did.
+  template <class F>
+  bool any_near(double x, double y, double z, F&& stop) const {
     const int cx = ix(x), cy = ix(y), cz = ix(z);
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           auto it = cells_.find(key(cx + dx, cy + dy, cz + dz));
           if (it == cells_.end()) continue;
-          for (const Ball& o : it->second) {
-            const double ex = x - o.x, ey = y - o.y, ez = z - o.z;
-            if (ex * ex + ey * ey + ez * ez <= o.r * o.r) return true;
-          }
+          for (const T& item : it->second)
+            if (stop(item)) return true;
         }
     return false;
   }
@@ -59,7 +47,30 @@ class BallGrid {
            static_cast<std::int64_t>(z + (1 << 20));
   }
   double cs_;
-  std::unordered_map<std::int64_t, std::vector<Ball>> cells_;
+  std::unordered_map<std::int64_t, std::vector<T>> cells_;
+};
+
+// The balls of the insertion and the porosity probe.
+class BallGrid {
+ public:
+  explicit BallGrid(double cell) : grid_(cell) {}
+  void add(const Ball& b) { grid_.add(b.x, b.y, b.z, b); }
+  bool overlaps(const Ball& b) const {
+    return grid_.any_near(b.x, b.y, b.z, [&](const Ball& o) {
+      const double ex = b.x - o.x, ey = b.y - o.y, ez = b.z - o.z, rr = b.r + o.r;
+      return ex * ex + ey * ey + ez * ez < rr * rr;
+    });
+  }
+  // true when point p lies inside any ball (balls no larger than half a cell)
+  bool contains(double x, double y, double z) const {
+    return grid_.any_near(x, y, z, [&](const Ball& o) {
+      const double ex = x - o.x, ey = y - o.y, ez = z - o.z;
+      return ex * ex + ey * ey + ez * ez <= o.r * o.r;
+    });
+  }
+
+ private:
+  CellGrid<Ball> grid_;
 };
 
 }  // namespace
@@ -173,17 +184,8 @@ std::vector<char> detached_bodies(const World& w, double floor_z, double gap) {
   const std::size_t nb = w.num_bodies(), ns = w.num_spheres();
   std::vector<char> remove(nb, 1);
   if (nb == 0) return remove;
-  const double cell = 2 * w.max_sphere_radius() + gap;
-  auto ix = [cell](double v) { return static_cast<int>(std::floor(v / cell)); };
-  auto key = [](int x, int y, int z) {
-    return (static_cast<std::int64_t>(x + (1 << 20)) << 42) ^ (static_cast<std::int64_t>(y + (1 << 20)) << 21) ^
-           static_cast<std::int64_t>(z + (1 << 20));
-  };
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
-  for (std::size_t s = 0; s < ns; ++s) {
-    const SphereState& p = w.sphere(s);
-    cells[key(ix(p.x), ix(p.y), ix(p.z))].push_back(s);
-  }
+  CellGrid<std::size_t> cells(2 * w.max_sphere_radius() + gap);
+  for (std::size_t s = 0; s < ns; ++s) cells.add(w.sphere(s).x, w.sphere(s).y, w.sphere(s).z, s);
   // breadth-first from the bodies on the floor, through touching spheres
   std::vector<std::size_t> queue;
   for (std::size_t b = 0; b < nb; ++b)
@@ -197,23 +199,17 @@ std::vector<char> detached_bodies(const World& w, double floor_z, double gap) {
     const std::size_t b = queue[head];
     for (std::size_t s = w.sphere_begin(b); s < w.sphere_end(b); ++s) {
       const SphereState& p = w.sphere(s);
-      const int cx = ix(p.x), cy = ix(p.y), cz = ix(p.z);
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
-            if (it == cells.end()) continue;
-            for (std::size_t o : it->second) {
-              const auto ob = static_cast<std::size_t>(w.sphere_body(o));
-              if (!remove[ob]) continue;
-              const SphereState& q = w.sphere(o);
-              const double ex = p.x - q.x, ey = p.y - q.y, ez = p.z - q.z, rr = p.r + q.r + gap;
-              if (ex * ex + ey * ey + ez * ez <= rr * rr) {
-                remove[ob] = 0;
-                queue.push_back(ob);
-              }
-            }
-          }
+      cells.any_near(p.x, p.y, p.z, [&](std::size_t o) {
+        const auto ob = static_cast<std::size_t>(w.sphere_body(o));
+        if (!remove[ob]) return false;
+        const SphereState& q = w.sphere(o);
+        const double ex = p.x - q.x, ey = p.y - q.y, ez = p.z - q.z, rr = p.r + q.r + gap;
+        if (ex * ex + ey * ey + ez * ez <= rr * rr) {
+          remove[ob] = 0;
+          queue.push_back(ob);
+        }
+        return false;  // visit every neighbour
+      });
     }
   }
   return remove;
