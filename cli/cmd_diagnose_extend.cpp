@@ -19,6 +19,7 @@
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/scheduler/client.hpp"
+#include "soilsweep/scheduler/job_book.hpp"
 #include "soilsweep/spec/spec.hpp"
 #include "soilsweep/worker/dem_job.hpp"
 
@@ -80,15 +81,7 @@ class Runner {
       }
       return o;
     }
-    db::NewJob nj;
-    nj.job_key = key;
-    nj.static_friction = spec.material().static_friction();
-    nj.pull_off_force_n = spec.material().eepa().pull_off_force_n();
-    nj.precompression_m = spec.bed().precompression_m();
-    nj.diameter_m = spec.bevameter().diameter_m();
-    nj.seed = spec.numerics().seed();
-    nj.spec_text = spec::canonical_text(spec);
-    nj.engine_version = engine_;
+    const db::NewJob nj = scheduler::job_row(spec, key, engine_);
     db::submit_sweep(dbh_, {sweep_name, "soilsweep diagnose --extend local", "", nj.spec_text}, {nj}, db::now_unix_s());
     job = db::find_job(dbh_, key);
     if (!job) throw ExitCode{fail("--db " + db_path_ + ": extension job not stored")};

@@ -54,22 +54,26 @@ v1::SchedulerMessage make_revoke(const std::string& job_key, std::uint64_t token
 JobBook::JobBook(db::Database& db, const Config& cfg, const Clock& clock)
     : db_(db), cfg_(cfg), clock_(clock), rng_(std::random_device{}()) {}
 
+db::NewJob job_row(const v1::SimSpec& s, const std::string& job_key, const std::string& engine_version) {
+  db::NewJob n;
+  n.job_key = job_key;
+  n.static_friction = s.material().static_friction();
+  n.pull_off_force_n = s.material().eepa().pull_off_force_n();
+  n.precompression_m = s.bed().precompression_m();
+  n.diameter_m = s.bevameter().diameter_m();
+  n.seed = s.numerics().seed();
+  n.spec_text = spec::canonical_text(s);
+  n.engine_version = engine_version;
+  return n;
+}
+
 v1::SubmitReply JobBook::submit(const v1::SubmitRequest& req) {
   const std::string where = req.source_path().empty() ? "submitted sweep" : req.source_path();
   const auto jobs = expand_sweep(req.sweep(), where, cfg_.engine_version, "");
   std::vector<db::NewJob> rows;
   rows.reserve(jobs.size());
   for (const auto& js : jobs) {
-    const auto& s = js.spec();
-    db::NewJob n;
-    n.job_key = js.job_key();
-    n.static_friction = s.material().static_friction();
-    n.pull_off_force_n = s.material().eepa().pull_off_force_n();
-    n.precompression_m = s.bed().precompression_m();
-    n.diameter_m = s.bevameter().diameter_m();
-    n.seed = s.numerics().seed();
-    n.spec_text = spec::canonical_text(s);
-    n.engine_version = cfg_.engine_version;
+    db::NewJob n = job_row(js.spec(), js.job_key(), cfg_.engine_version);
     for (int a = 0; a < js.axis_values_size() && a < req.sweep().axes_size(); ++a) {
       if (a) n.axis_values += ';';
       n.axis_values += req.sweep().axes(a).path() + "=" + js.axis_values(a);

@@ -94,6 +94,9 @@ class JobBook {
   std::int64_t results_stored_ = 0;
 };
 
+// The jobs-table row of a resolved spec: its grid coordinates, seed and canonical text (no axis values).
+db::NewJob job_row(const v1::SimSpec& spec, const std::string& job_key, const std::string& engine_version);
+
 v1::SchedulerMessage make_ack(const std::string& job_key, std::uint64_t token, v1::Ack::Kind kind);
 v1::SchedulerMessage make_reject(const std::string& job_key, std::uint64_t token, const std::string& reason);
 v1::SchedulerMessage make_revoke(const std::string& job_key, std::uint64_t token, const std::string& reason);
