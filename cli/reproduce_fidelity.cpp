@@ -56,11 +56,12 @@ std::map<std::string, std::string> leaf_fields(const std::string& text) {
   return out;
 }
 
-bool same_point(const FidelityPoint& a, const FidelityPoint& b) {
-  auto eq = [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(y)); };
-  return eq(a.friction, b.friction) && eq(a.pull_off, b.pull_off) && eq(a.precompression, b.precompression) &&
-         eq(a.diameter, b.diameter);
+bool eq(double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(y)); }
+// Same soil (friction, pull-off force, pre-compression); same_point also on the same plate.
+bool same_soil(const FidelityPoint& a, const FidelityPoint& b) {
+  return eq(a.friction, b.friction) && eq(a.pull_off, b.pull_off) && eq(a.precompression, b.precompression);
 }
+bool same_point(const FidelityPoint& a, const FidelityPoint& b) { return same_soil(a, b) && eq(a.diameter, b.diameter); }
 
 // "bevameter.speed_m_s 0.025 (reference 0.1)" for every leaf the variant changes, but not the
 // fields every sweep job has of its own (name).
@@ -229,15 +230,13 @@ std::string render_fidelity_study(const Inputs& in) {
   std::vector<std::string> all = {kReference};
   all.insert(all.end(), variants.begin(), variants.end());
   for (const auto* small : refs) {
-    if (std::abs(small->diameter - 0.2) > 1e-9) continue;
+    if (!eq(small->diameter, 0.2)) continue;
     for (const auto& v : all) {
       const FidelityPoint *a = nullptr, *b = nullptr;
       for (const auto& p : st.points) {
-        if (p.variant != v || std::abs(p.friction - small->friction) > 1e-9 || std::abs(p.pull_off - small->pull_off) > 1e-9 ||
-            std::abs(p.precompression - small->precompression) > 1e-9)
-          continue;
-        if (std::abs(p.diameter - 0.2) < 1e-9) a = &p;
-        if (std::abs(p.diameter - 0.4) < 1e-9) b = &p;
+        if (p.variant != v || !same_soil(p, *small)) continue;
+        if (eq(p.diameter, 0.2)) a = &p;
+        if (eq(p.diameter, 0.4)) b = &p;
       }
       if (!a || !b || !a->fit_ok || !b->fit_ok) continue;
       md += f("| SF %g, POF %g N, PC %g m | %s | %.3f |\n", small->friction, small->pull_off, small->precompression,
