@@ -18,10 +18,12 @@
 # TABLE_ONLY=1 (no runs: the table of WORK/results.tsv), REPS (3), STEPS (2000; 100k runs use STEPS/2), WARM (200), SIZES ("20000 100000"), THREADS ("1 2"),
 # BED=shared|make (make: soilsweep fills and settles its own 20k bed; default shared when
 # data/shared/bench-peers/bed_20k.bench.data.gz exists), LAMMPS_MODELS ("hertz hm": gran/hertz/history and
-# granular hertz/material+mindlin+tsuji), NO_INSTALL=1 (do not apt-get).
+# granular hertz/material+mindlin+tsuji), NO_INSTALL=1 (do not apt-get), CASE_A=0 (skip case (a): the table
+# then uses the earlier WORK/results.tsv), CASE_B=0 (skip case (b)); case (b): CB_CLUMPS (2200), CB_BOX (0.45 m),
+# CB_DT (1e-5 s), CB_SETTLE (0.4 s simulated), CB_STEPS (1000).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-BUILD=${BUILD:-$ROOT/build-peers}
+BUILD=$(realpath -m "${BUILD:-$ROOT/build-peers}")  # absolute: the peers run inside WORK
 WORK=${WORK:-$BUILD/peers-work}
 REPS=${REPS:-3}
 STEPS=${STEPS:-2000}
@@ -141,6 +143,69 @@ thermo          ${nsteps}
 run             ${nsteps}
 EOF
 
+cat >"$DECKS/in.clumps.liggghts" <<'EOF'
+# Written by bench/compare-peers.sh. Case (b): EEPA triple clumps, LIGGGHTS-PUBLIC 3.8.0 (Debian),
+# model edinburgh + fix multisphere, SI units. The same problem as `peer_bench clumps`:
+# liggghts -in in.clumps.liggghts -var nclumps N -var L BOX -var dt DT -var settle STEPS -var nwarm W -var nsteps N
+# 3-sphere clumps r = 0.01 m, spacing 0.01 m, 2500 kg/m3, five size classes (scale 0.8..1.2, number
+# fractions 0.05/0.25/0.4/0.25/0.05 given to LIGGGHTS as mass fractions), EEPA: E = 1.25e7 (G 5 MPa),
+# nu 0.25, e 0.5, mu 0.6, UnloadingStiffness 2 (lambda_p 0.5), n = chi = 1.5, f0 -60 N, no surface
+# energy (fixKc on with coefficientAdhesionStiffness 0: k_adh = 0, and the k_adh iteration that can
+# hang on wall contacts is not entered), rolling friction cdt 0.01, floor z = 0 with the same model.
+variable nclumps index 2200
+variable L       index 0.45
+variable dt      index 1e-5
+variable settle  index 40000
+variable nsteps  index 1000
+variable nwarm   index 100
+atom_style      granular
+atom_modify     map array
+boundary        p p fm
+newton          off
+communicate     single vel yes
+units           si
+region          reg block 0 ${L} 0 ${L} 0 0.7 units box
+create_box      1 reg
+neighbor        0.002 bin
+neigh_modify    delay 0
+fix             m1 all property/global youngsModulus peratomtype 1.25e7
+fix             m2 all property/global poissonsRatio peratomtype 0.25
+fix             m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix             m4 all property/global coefficientFriction peratomtypepair 1 0.6
+fix             m5 all property/global coefficientRollingFriction peratomtypepair 1 0.01
+fix             m6 all property/global UnloadingStiffness peratomtypepair 1 2.0
+fix             m7 all property/global adhesionExponent scalar 1.5
+fix             m8 all property/global overlapExponent scalar 1.5
+fix             m9 all property/global pullOffForce peratomtypepair 1 -60.0
+fix             m10 all property/global surfaceEnergy peratomtypepair 1 0.0
+fix             m11 all property/global coefficientAdhesionStiffness peratomtypepair 1 0.0
+pair_style      gran model edinburgh tangential history rolling_friction cdt fixKc on
+pair_coeff      * *
+timestep        ${dt}
+fix             zwall all wall/gran model edinburgh tangential history rolling_friction cdt primitive type 1 zplane 0.0 fixKc on
+fix             grav all gravity 9.81 vector 0.0 0.0 -1.0
+fix             t1 all particletemplate/multisphere 15485863 atom_type 1 density constant 2500 nspheres 3 ntry 1000000 spheres -0.008 0 0 0.008 0 0 0 0.008 0.008 0 0 0.008 type 1
+fix             t2 all particletemplate/multisphere 15485867 atom_type 1 density constant 2500 nspheres 3 ntry 1000000 spheres -0.009 0 0 0.009 0 0 0 0.009 0.009 0 0 0.009 type 2
+fix             t3 all particletemplate/multisphere 32452843 atom_type 1 density constant 2500 nspheres 3 ntry 1000000 spheres -0.010 0 0 0.010 0 0 0 0.010 0.010 0 0 0.010 type 3
+fix             t4 all particletemplate/multisphere 32452867 atom_type 1 density constant 2500 nspheres 3 ntry 1000000 spheres -0.011 0 0 0.011 0 0 0 0.011 0.011 0 0 0.011 type 4
+fix             t5 all particletemplate/multisphere 49979687 atom_type 1 density constant 2500 nspheres 3 ntry 1000000 spheres -0.012 0 0 0.012 0 0 0 0.012 0.012 0 0 0.012 type 5
+fix             pdd all particledistribution/discrete 86028121 5 t1 0.0249 t2 0.1774 t3 0.3894 t4 0.3240 t5 0.0841
+region          ins block 0 ${L} 0 ${L} 0.02 0.6 units box
+fix             ins all insert/pack seed 100003 distributiontemplate pdd vel constant 0 0 0 insert_every once overlapcheck yes all_in yes orientation random region ins particles_in_region ${nclumps}
+fix             ms all multisphere
+compute         cn all contact/atom
+compute         zavg all reduce ave c_cn
+compute         kems all ke/multisphere
+thermo_style    custom step atoms c_kems c_zavg cpu
+thermo_modify   norm no lost ignore
+thermo          5000
+run             ${settle}
+thermo          ${nwarm}
+run             ${nwarm}
+thermo          ${nsteps}
+run             ${nsteps}
+EOF
+
 # --- 5. the runs ---------------------------------------------------------------------------------------
 RES=$WORK/results.tsv
 load() { cut -d' ' -f1 /proc/loadavg; }
@@ -184,7 +249,39 @@ for rep in $(seq 1 "$REPS"); do
 done
 }
 # TABLE_ONLY=1: print the table of an earlier (possibly interrupted) run's WORK/results.tsv
-[ "${TABLE_ONLY:-0}" = 1 ] || run_all
+[ "${TABLE_ONLY:-0}" = 1 ] || [ "${CASE_A:-1}" != 1 ] || run_all
+# --- 5b. case (b): EEPA triple clumps against LIGGGHTS model edinburgh + fix multisphere ----------------
+# Each code inserts and settles its own bed (a multisphere body cannot be read from a data file): the
+# same clump template and size classes, count, box, material, time step and settle time, then the same
+# timed steps. dt 1e-5 s: at the paper's 3.5e-5 s LIGGGHTS's edinburgh + multisphere bed with f0 = -60 N
+# gains energy from the first floor impacts and loses atoms (bench/README.md); soilsweep runs both.
+CASE_B=${CASE_B:-1}
+CB_CLUMPS=${CB_CLUMPS:-2200}
+CB_BOX=${CB_BOX:-0.45}
+CB_DT=${CB_DT:-1e-5}
+CB_SETTLE=${CB_SETTLE:-0.4}
+CB_STEPS=${CB_STEPS:-1000}
+CB_RES=$WORK/caseb.tsv
+run_caseb() {
+  : >"$CB_RES"
+  local settle_steps
+  settle_steps=$(awk -v s="$CB_SETTLE" -v d="$CB_DT" 'BEGIN {printf "%d", s / d + 0.5}')
+  echo "case (b): $CB_CLUMPS clumps, box $CB_BOX m, dt $CB_DT s, settle $CB_SETTLE s, $CB_STEPS timed steps (load $(load))"
+  for t in $THREADS; do
+    out=$("$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS")
+    echo "  $out"
+    awk -v t="$t" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
+      printf "soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$CB_STEPS"', s, c, l}' <<<"$out" >>"$CB_RES"
+    log=$WORK/liggghts_clumps_${t}.log
+    (cd "$WORK" && OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$t" liggghts -in "$DECKS/in.clumps.liggghts" -log "$log" -screen "$WORK/liggghts_clumps_${t}.screen" \
+      -var nclumps "$CB_CLUMPS" -var L "$CB_BOX" -var dt "$CB_DT" -var settle "$settle_steps" -var nwarm "$WARM" -var nsteps "$CB_STEPS") >/dev/null
+    # last "Loop time" = the timed run; atoms and c_zavg from its last thermo line
+    awk -v t="$t" -v l="$(load)" -v ns="$CB_STEPS" '/^Loop time of/ {s = $4} NF == 5 && $1 ~ /^[0-9]+$/ {n = $2; z = $4}
+      END {printf "LIGGGHTS\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, ns, s, z, l}' "$log" >>"$CB_RES"
+    tail -1 "$CB_RES" | awk -F'\t' '{printf "  LIGGGHTS %s atoms, %s procs: %s s for %s steps\n", $2, $3, $5, $4}'
+  done
+}
+[ "${TABLE_ONLY:-0}" = 1 ] || [ "$CASE_B" != 1 ] || run_caseb
 # contacts per sphere as each code counts them (timed run, last thermo line: c_zavg)
 for f in "$WORK"/lmp_hertz_20000_1.log "$WORK"/liggghts_20000_1.log; do
   [ -f "$f" ] && awk -v f="$(basename "$f")" '/^ *Step/ {h = 1; next} h && NF >= 5 && $1 ~ /^[0-9]+$/ {z = $4} END {printf "  %s: contacts/sphere %s\n", f, z}' "$f"
@@ -193,10 +290,23 @@ echo "  soilsweep: $("$PB" run --data "$WORK/bed_20k.data" --threads 1 --warm 0 
 
 # --- 6. the table --------------------------------------------------------------------------------------
 LIGGGHTS_STYLES=$(cd "$WORK" && liggghts -log none -h 2>/dev/null || true)
-if grep -qw edinburgh <<<"$LIGGGHTS_STYLES" && grep -qw multisphere <<<"$LIGGGHTS_STYLES"; then
-  CASEB="the Debian LIGGGHTS 3.8.0 build has model edinburgh and fix multisphere; see bench/README.md (Peers) for the case (b) status"
-else
+if ! grep -qw edinburgh <<<"$LIGGGHTS_STYLES" || ! grep -qw multisphere <<<"$LIGGGHTS_STYLES"; then
   CASEB="the Debian LIGGGHTS build lacks model edinburgh and/or fix multisphere: not run"
+elif [ ! -s "$CB_RES" ]; then
+  CASEB="not run (CASE_B=0 or TABLE_ONLY without an earlier $CB_RES)"
+else
+  # per core, wall clock; the clump cost against soilsweep's own Hertz spheres of case (a) (20k bed)
+  CASEB=$(awk -F'\t' 'FNR == NR { if ($1 == "soilsweep" && $2 == 20000) { r = $2 * $4 / $5; if (r > hm[$3]) hm[$3] = r } next }
+    { r = $2 * $4 / $5; rate[$1, $3] = r; n[$1, $3] = $2; c[$1, $3] = $6; T[$3] = 1 }
+    END {
+      printf "EEPA triple clumps, f0 = -60 N (LIGGGHTS model edinburgh + fix multisphere; soilsweep peer_bench clumps)\\n"
+      for (t in T) for (k = 1; k <= 2; ++k) { code = (k == 1 ? "soilsweep" : "LIGGGHTS")
+        if ((code, t) in rate) printf "  %-10s %6d spheres %2d thr: %11.4g sphere-steps/s, %11.4g per core, contacts/sphere %s\\n", code, n[code, t], t, rate[code, t], rate[code, t] / t, c[code, t] }
+      for (t in T) if (("soilsweep", t) in rate && ("LIGGGHTS", t) in rate)
+        printf "  soilsweep/LIGGGHTS (b), %d thr: %.2f\\n", t, rate["soilsweep", t] / rate["LIGGGHTS", t]
+      for (t in T) if (("soilsweep", t) in rate && (t in hm))
+        printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (a, 20k), %d thr: %.2f (target <= 1.5)\\n", t, hm[t] / rate["soilsweep", t]
+    }' "$RES" "$CB_RES")
 fi
 awk -F'\t' -v metric="${METRIC:-cpu}" -v cores="$(nproc)" -v sizes="$SIZES" -v thr="$THREADS" -v caseb="$CASEB" '
   { key = $1 SUBSEP $2 SUBSEP $3; r = $2 * $4 / $5; if (!(key in best) || r > best[key]) {best[key] = r; cpu[key] = ($6 == "nan" || $6 == "" ? 0 : $2 * $4 / $6)}

@@ -3,13 +3,17 @@
 //   peer_bench run  --data FILE [--tiles K] [--threads T] [--warm W] [--steps N]
 //   peer_bench make --out FILE [--spheres N] [--seed S] [--threads T]   (fill + settle a bed)
 //   peer_bench tile --data FILE --tiles K --out FILE                    (the 100k bed for the peers)
+//   peer_bench clumps [--clumps N] [--box L] [--dt DT] [--settle S] [--threads T] [--warm W] [--steps N]
+//                                  (case (b): EEPA triple clumps, as bench/peers/in.clumps.liggghts)
 // Problem (shared/bench-peers/README.md): spheres d = 0.02 m, 2500 kg/m3, Hertz-Mindlin G = 5e6 Pa,
 // nu = 0.25, e = 0.5, mu = 0.5, dt = 3.5e-5 s, skin 0.002 m, box periodic in x (0.6 m per tile) and
 // y (0.6 m), frictional floor z = 0 with the particles' constants, gravity -z.
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
@@ -73,7 +77,8 @@ World world_from_bed(const DataBed& bed, int threads) {
 
 struct Args {
   std::string cmd, data, out;
-  int tiles = 1, threads = 1, warm = 200, steps = 2000, spheres = 20000;
+  int tiles = 1, threads = 1, warm = 200, steps = 2000, spheres = 20000, clumps = 2000;
+  double box = 0.33, dt = 1e-5, settle = 0.5;
   std::uint64_t seed = 1;
 };
 
@@ -131,6 +136,75 @@ int make(const Args& a) {
   return 0;
 }
 
+// Case (b) of compare-peers.sh, the problem of bench/peers/in.clumps.liggghts: `clumps` triple
+// clumps (3 spheres r = 0.01 m on a line, spacing 0.01 m, 2500 kg/m3) in five size classes (scale
+// 0.8/0.9/1.0/1.1/1.2, weights 0.05/0.25/0.4/0.25/0.05: a normal of sd 0.1 on the grid) inserted at
+// random in the periodic box L x L between z = 0.02 and 0.6 m, EEPA with the paper's numbers
+// (G 5 MPa, nu 0.25, e 0.5, mu 0.6, lambda_p 0.5 = LIGGGHTS UnloadingStiffness 2, n = chi = 1.5,
+// f0 -60 N, no surface energy) and the choices LIGGGHTS `model edinburgh` makes (k_t = 8 G* sqrt(R* d),
+// damping 2 beta sqrt(m* k1)), rolling friction 0.01, floor z = 0 with the particles' constants.
+// Each code settles its own bed for `settle` s (multisphere bodies cannot be read from a data file),
+// then times `steps` steps after `warm`.
+int clumps(const Args& a) {
+  const double L = a.box;
+  WorldSettings ws;
+  ws.dt = a.dt;
+  ws.skin = 0.002;
+  ws.threads = a.threads;
+  ws.law = ContactLaw::Eepa;
+  ws.periodic_x = ws.periodic_y = true;
+  ws.period_x = ws.period_y = L;
+  ws.max_overlap_fraction = 5;  // the fall: a few first impacts overshoot; the maximum is printed
+  World w(ws);
+  WallMaterial wm;
+  wm.shear_modulus_pa = 5e6;
+  wm.poisson_ratio = 0.25;
+  w.set_wall_material(wm);
+  Geometry floor;
+  floor.normal = {0, 0, 1};
+  w.add_geometry(floor);
+  Material m = bench_material();
+  m.static_friction = 0.6;
+  m.rolling_friction = 0.01;
+  m.contact_law = ContactLaw::Eepa;
+  m.eepa.pull_off_force_n = -60;
+  m.eepa.plasticity_ratio = 0.5;
+  m.tangential_stiffness = TangentialStiffness::Mindlin;
+  m.normal_damping = NormalDamping::ConstantK1;
+  const int mat = w.add_material(m);
+  const int t = w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
+  std::mt19937_64 rng(a.seed);
+  const double scale[5] = {0.8, 0.9, 1.0, 1.1, 1.2}, weight[5] = {0.05, 0.25, 0.4, 0.25, 0.05};
+  int left = a.clumps;
+  for (int c = 4; c >= 0; --c) {  // largest first: they need the most room
+    const int n = c == 0 ? left : static_cast<int>(std::lround(weight[c] * a.clumps));
+    insert_random(w, t, mat, SizeDistribution{scale[c], 0.0, scale[c], scale[c]}, n, {0, 0, 0.02}, {L, L, 0.6}, rng, 2000);
+    left -= n;
+  }
+  w.sort_spatially();
+  const auto s0 = Clock::now();
+  double ovmax = 0;
+  while (w.time() < a.settle - 0.5 * a.dt) {
+    w.step(std::min<std::int64_t>(1000, std::llround((a.settle - w.time()) / a.dt)));
+    w.sort_spatially();
+    ovmax = std::max(ovmax, w.stats().max_overlap_fraction);
+  }
+  const double settle_s = std::chrono::duration<double>(Clock::now() - s0).count();
+  w.step(a.warm);
+  const std::int64_t rb0 = w.stats().rebuilds;
+  const auto t0 = Clock::now();
+  w.step(a.steps);
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double n = static_cast<double>(w.num_spheres());
+  std::printf("soilsweep clumps %zu spheres %zu threads %d steps %d time_s %.4f rate %.6g per_core %.6g contacts_per_sphere %.3f "
+              "pairs_per_sphere %.3f rebuilds %lld settle_wall_s %.1f settled_to_s %.3f ke_per_clump_j %.4g max_overlap_fraction %.3f\n",
+              w.num_bodies(), w.num_spheres(), a.threads, a.steps, s, n * a.steps / s, n * a.steps / s / a.threads,
+              static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
+              static_cast<long long>(w.stats().rebuilds - rb0), settle_s, a.settle,
+              w.kinetic_energy() / static_cast<double>(w.num_bodies()), ovmax);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -153,17 +227,22 @@ int main(int argc, char** argv) {
     else if (k == "--steps") a.steps = std::atoi(v);
     else if (k == "--spheres") a.spheres = std::atoi(v);
     else if (k == "--seed") a.seed = std::strtoull(v, nullptr, 10);
+    else if (k == "--clumps") a.clumps = std::atoi(v);
+    else if (k == "--box") a.box = std::atof(v);
+    else if (k == "--dt") a.dt = std::atof(v);
+    else if (k == "--settle") a.settle = std::atof(v);
     else { std::fprintf(stderr, "peer_bench: unknown option %s\n", k.c_str()); return 2; }
   }
   try {
     if (a.cmd == "run") return run(a);
     if (a.cmd == "make") return make(a);
+    if (a.cmd == "clumps") return clumps(a);
     if (a.cmd == "tile") {
       write_lammps_data(tile_x(read_lammps_data(a.data), a.tiles), a.out,
                         "bed " + a.data + " tiled " + std::to_string(a.tiles) + "x along x");
       return 0;
     }
-    std::fprintf(stderr, "peer_bench: unknown command %s (run|make|tile)\n", a.cmd.c_str());
+    std::fprintf(stderr, "peer_bench: unknown command %s (run|make|tile|clumps)\n", a.cmd.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "peer_bench: %s\n", e.what());
   }
