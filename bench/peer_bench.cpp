@@ -75,6 +75,22 @@ World world_from_bed(const DataBed& bed, int threads) {
   return w;
 }
 
+// FNV-1a hash of every body's position, velocity, angular momentum and orientation: equal hashes =
+// bit-identical states (a check that an engine change which should not alter results does not).
+std::uint64_t state_hash(const World& w) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto add = [&](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  };
+  for (std::size_t b = 0; b < w.num_bodies(); ++b) {
+    const V3 x = w.position(b), v = w.velocity(b), l = w.angular_momentum(b);
+    const Quat q = w.orientation(b);
+    add(&x, sizeof x); add(&v, sizeof v); add(&l, sizeof l); add(&q, sizeof q);
+  }
+  return h;
+}
+
 struct Args {
   std::string cmd, data, out;
   int tiles = 1, threads = 1, warm = 200, steps = 2000, spheres = 20000, clumps = 2000;
@@ -96,11 +112,11 @@ int run(const Args& a) {
   const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
   const double n = static_cast<double>(w.num_spheres());
   std::printf("soilsweep spheres %zu threads %d steps %d time_s %.4f cpu_s %.4f rate %.6g per_core %.6g contacts_per_sphere %.3f "
-              "pairs_per_sphere %.3f rebuilds %lld bytes_per_sphere %zu bytes_per_pair %zu ke_per_sphere_j %.4g\n",
+              "pairs_per_sphere %.3f rebuilds %lld bytes_per_sphere %zu bytes_per_pair %zu ke_per_sphere_j %.4g state_hash %016llx\n",
               w.num_spheres(), a.threads, a.steps, s, cpu, n * a.steps / s, n * a.steps / s / a.threads,
               static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
               static_cast<long long>(w.stats().rebuilds - rb0), w.bytes_per_sphere(), w.bytes_per_pair(),
-              w.kinetic_energy() / n);
+              w.kinetic_energy() / n, static_cast<unsigned long long>(state_hash(w)));
   return 0;
 }
 
@@ -197,11 +213,12 @@ int clumps(const Args& a) {
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   const double n = static_cast<double>(w.num_spheres());
   std::printf("soilsweep clumps %zu spheres %zu threads %d steps %d time_s %.4f rate %.6g per_core %.6g contacts_per_sphere %.3f "
-              "pairs_per_sphere %.3f rebuilds %lld settle_wall_s %.1f settled_to_s %.3f ke_per_clump_j %.4g max_overlap_fraction %.3f\n",
+              "pairs_per_sphere %.3f rebuilds %lld settle_wall_s %.1f settled_to_s %.3f ke_per_clump_j %.4g max_overlap_fraction %.3f "
+              "state_hash %016llx\n",
               w.num_bodies(), w.num_spheres(), a.threads, a.steps, s, n * a.steps / s, n * a.steps / s / a.threads,
               static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
               static_cast<long long>(w.stats().rebuilds - rb0), settle_s, a.settle,
-              w.kinetic_energy() / static_cast<double>(w.num_bodies()), ovmax);
+              w.kinetic_energy() / static_cast<double>(w.num_bodies()), ovmax, static_cast<unsigned long long>(state_hash(w)));
   return 0;
 }
 
