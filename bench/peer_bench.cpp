@@ -42,16 +42,17 @@ Material bench_material() {
   return m;
 }
 
-World make_world(double lx, double ly, int threads, double dt) {
+World make_world(double lx, double ly, int threads, double dt, ContactLaw law = ContactLaw::HertzMindlin,
+                 double max_overlap_fraction = 0.9) {
   WorldSettings ws;
   ws.dt = dt;
   ws.skin = 0.002;
   ws.threads = threads;
-  ws.law = ContactLaw::HertzMindlin;
+  ws.law = law;
   ws.periodic_x = ws.periodic_y = true;
   ws.period_x = lx;
   ws.period_y = ly;
-  ws.max_overlap_fraction = 0.9;
+  ws.max_overlap_fraction = max_overlap_fraction;
   World w(ws);
   WallMaterial wm;  // LAMMPS/LIGGGHTS wall/gran: the particles' elastic constants, restitution, friction
   wm.shear_modulus_pa = 5e6;
@@ -163,22 +164,8 @@ int make(const Args& a) {
 // then times `steps` steps after `warm`.
 int clumps(const Args& a) {
   const double L = a.box;
-  WorldSettings ws;
-  ws.dt = a.dt;
-  ws.skin = 0.002;
-  ws.threads = a.threads;
-  ws.law = ContactLaw::Eepa;
-  ws.periodic_x = ws.periodic_y = true;
-  ws.period_x = ws.period_y = L;
-  ws.max_overlap_fraction = 5;  // the fall: a few first impacts overshoot; the maximum is printed
-  World w(ws);
-  WallMaterial wm;
-  wm.shear_modulus_pa = 5e6;
-  wm.poisson_ratio = 0.25;
-  w.set_wall_material(wm);
-  Geometry floor;
-  floor.normal = {0, 0, 1};
-  w.add_geometry(floor);
+  // the fall: a few first impacts overshoot the 0.9 r guard; the maximum overlap is printed
+  World w = make_world(L, L, a.threads, a.dt, ContactLaw::Eepa, 5);
   Material m = bench_material();
   m.static_friction = 0.6;
   m.rolling_friction = 0.01;
