@@ -187,7 +187,7 @@ void World::wall_forces(int tid) {
   twcont_[static_cast<std::size_t>(tid)] = ncont;
 }
 
-void World::compute_forces(double kick_h) {
+void World::compute_forces() {
   if (params_dirty_) update_params();
   if (need_rebuild_) build_lists();
   const int T = nthreads();
@@ -255,7 +255,6 @@ void World::compute_forces(double kick_h) {
       F_[b] = F;
       T_[b] = Tq;
       mroll_[b] = M;
-      if (kick_h > 0) kick_body(b, kick_h);
     }
   }
   for (std::size_t g = 0; g < ng; ++g) {

@@ -139,16 +139,21 @@ void World::update_sphere(std::size_t b) {
 }
 
 // V += h F/m, L += h T, omega from L.
-void World::kick_body(std::size_t b, double h) {
-  V_[b] += (h / mass_[b]) * F_[b];
-  L_[b] += h * T_[b];
-  const V3 ib = Ib_[b];
-  if (ib.x == ib.y && ib.y == ib.z) W_[b] = L_[b] * (1.0 / ib.x);
-  else W_[b] = omega_from_L(q_[b], L_[b], ib);
+void World::kick(double h) {
+  const std::int64_t nb = static_cast<std::int64_t>(X_.size());
+#pragma omp parallel for schedule(static) num_threads(nthreads())
+  for (std::int64_t bi = 0; bi < nb; ++bi) {
+    const auto b = static_cast<std::size_t>(bi);
+    V_[b] += (h / mass_[b]) * F_[b];
+    L_[b] += h * T_[b];
+    const V3 ib = Ib_[b];
+    if (ib.x == ib.y && ib.y == ib.z) W_[b] = L_[b] * (1.0 / ib.x);
+    else W_[b] = omega_from_L(q_[b], L_[b], ib);
+  }
 }
 
 // X += dt V, Richardson step for q, sphere states; flags a rebuild on skin/2 displacement.
-void World::drift(double kick_h) {
+void World::drift() {
   const std::int64_t nb = static_cast<std::int64_t>(X_.size());
   const double dt = s_.dt, half_skin2 = 0.25 * s_.skin * s_.skin, vmax2 = s_.max_speed * s_.max_speed;
   int rebuild = 0;
@@ -156,7 +161,6 @@ void World::drift(double kick_h) {
 #pragma omp parallel for schedule(static) num_threads(nthreads()) reduction(max : rebuild, fast)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
-    if (kick_h > 0) kick_body(b, kick_h);
     const double v2 = dot(V_[b], V_[b]);
     if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
     X_[b] += dt * V_[b];
@@ -195,9 +199,11 @@ void World::evaluate_forces() {
 void World::step(std::int64_t n) {
   if (!forces_valid_) evaluate_forces();
   const double h = 0.5 * s_.dt;
-  for (std::int64_t k = 0; k < n; ++k) {  // kick(h); drift(); compute_forces(); kick(h), in two passes
-    drift(h);
-    compute_forces(h);
+  for (std::int64_t k = 0; k < n; ++k) {
+    kick(h);
+    drift();
+    compute_forces();
+    kick(h);
     time_ += s_.dt;
     ++steps_;
   }

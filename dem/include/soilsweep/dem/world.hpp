@@ -143,9 +143,7 @@ class World {
   void pair_forces(int tid);
   template <ContactLaw L, bool Rolling>
   void wall_forces(int tid);
-  // kick_h > 0: the closing half kick of the step is done in the body gather, while each
-  // body's state is in cache (bit-identical to calling kick afterwards: per-body arithmetic only).
-  void compute_forces(double kick_h = 0);
+  void compute_forces();
   void build_lists();
   void transfer_history();
   void remap_spheres(const std::vector<int>& old_to_new, std::size_t new_count);
@@ -153,9 +151,8 @@ class World {
   void update_sphere(std::size_t b);
   template <class IO>
   void visit_arrays(IO& io);  // checkpoint.cpp: the state arrays, one list for save and load
-  void kick_body(std::size_t b, double half_dt);  // V += h F/m, L += h T, omega from L
-  // kick_h > 0: the opening half kick of the step fused into the same pass over the bodies.
-  void drift(double kick_h = 0);
+  void kick(double half_dt);
+  void drift();
   // Threads actually used: the requested count, but at most one per kSpheresPerThread spheres
   // (OpenMP start-up costs more than it saves on small worlds). A function of the requested count
   // and the sphere count only, so runs stay bit-for-bit reproducible for a fixed thread setting.
