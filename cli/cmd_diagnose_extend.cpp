@@ -151,6 +151,9 @@ class Runner {
 struct Ext {
   std::string effect, extension;
   v1::SimSpec spec;
+  // Alternatives to `spec` (layer thicknesses): each is run on the matched plate and the one with the
+  // lowest RMSE of ln p there becomes the extension; the held-out plate is run for that one only.
+  std::vector<std::pair<std::string, v1::SimSpec>> candidates;
 };
 
 }  // namespace
@@ -204,18 +207,36 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     const SimSoil* lower = best_on(H, t.hi);
     if (upper && lower && H < top) {
       const v1::SimSpec su = spec_of(*upper), sl = spec_of(*lower);
-      v1::SimSpec s = su;
-      s.set_name(su.name() + "-two-layer");
-      s.mutable_bed()->clear_layers();
-      auto* bottom = s.mutable_bed()->add_layers();
-      bottom->set_thickness_m(top - H);
-      *bottom->mutable_material() = sl.material();
-      bottom->set_precompression_m(sl.bed().precompression_m());
-      auto* upper_layer = s.mutable_bed()->add_layers();
-      upper_layer->set_thickness_m(H);
-      *upper_layer->mutable_material() = su.material();
-      exts.push_back({"layered_bed", fmt("two-layer bed: top %.3g m as job ", H) + std::to_string(upper->job) +
-                                         ", below as job " + std::to_string(lower->job), s});
+      // Each layer takes the material and the particles (grain size) of its soil. The knee is the
+      // sinkage at which the plate starts to feel the stiffer layer; the layer itself may lie up to
+      // about one plate diameter below it (the pressure bulb: under a circular load the vertical
+      // stress is still ~65 % of the surface pressure 0.5 D below the plate, ~28 % at 1 D). Top-layer
+      // thicknesses H, H + D/2 and H + D (those leaving two coarse grains below) are run on the
+      // matched plate and the best one is the extension (docs/diagnosis.md).
+      const double grain = 4 * std::max(su.particle().sphere_radius_m(), sl.particle().sphere_radius_m());
+      Ext e{"layered_bed", "", {}, {}};
+      for (double c : {0.0, 0.5, 1.0}) {
+        const double h = H + c * t.diameter_m;
+        if (c > 0 && h > top - grain) break;
+        v1::SimSpec s = su;
+        s.set_name(su.name() + "-two-layer");
+        s.mutable_bed()->clear_layers();
+        auto* bottom = s.mutable_bed()->add_layers();
+        bottom->set_thickness_m(top - h);
+        *bottom->mutable_material() = sl.material();
+        *bottom->mutable_particle() = sl.particle();
+        bottom->set_precompression_m(sl.bed().precompression_m());
+        auto* upper_layer = s.mutable_bed()->add_layers();
+        upper_layer->set_thickness_m(h);
+        *upper_layer->mutable_material() = su.material();
+        *upper_layer->mutable_particle() = su.particle();
+        e.candidates.push_back({fmt("two-layer bed: top %.3g m as job ", h) + std::to_string(upper->job) +
+                                    ", below as job " + std::to_string(lower->job),
+                                s});
+      }
+      e.extension = e.candidates.front().first;
+      e.spec = e.candidates.front().second;
+      exts.push_back(std::move(e));
     } else {
       gain.notes.push_back("layered_bed: no simulated soil covers both sides of the interface depth");
     }
@@ -231,7 +252,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     b->set_precompression_m(base.bed().precompression_m());
     s.mutable_bed()->add_layers()->set_thickness_m(loose);
     s.mutable_bed()->set_precompression_m(0);
-    exts.push_back({"seating_offset", fmt("loose top layer %.3g m (no pre-compression)", loose), s});
+    exts.push_back({"seating_offset", fmt("loose top layer %.3g m (no pre-compression)", loose), s, {}});
   }
   if (d.effect("depth_gradient").detected) {
     v1::SimSpec s = base;
@@ -246,7 +267,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     s.mutable_bed()->set_precompression_m(0);
     char buf[160];
     std::snprintf(buf, sizeof buf, "graded bed: 3 layers, pre-compression %.3g..0 m with height", P);
-    exts.push_back({"depth_gradient", buf, s});
+    exts.push_back({"depth_gradient", buf, s, {}});
   }
   if (d.effect("plate_size_effect").detected)
     gain.notes.push_back("plate_size_effect: extension = the base soil at plate diameters x0.5 and x2 (ratio >= 2) "
@@ -283,6 +304,28 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
   }
   bool all = true;
   for (auto& e : exts) {
+    if (e.candidates.size() > 1) {  // choose on the matched plate
+      double best = std::numeric_limits<double>::infinity();
+      std::string tried;
+      for (const auto& [what, spec] : e.candidates) {
+        const Obtained c = run.obtain(spec, e.effect, what);
+        const double err = c.ok ? rmse_lnp(t, make_curve(c.z, c.p), t.lo, t.hi) : kNaN;
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%s%.3g", tried.empty() ? "" : " / ", err);
+        tried += buf;
+        if (std::isfinite(err) && err < best) {
+          best = err;
+          e.extension = what;
+          e.spec = spec;
+        }
+      }
+      if (!std::isfinite(best)) {  // none done yet (submitted, or failed): a rerun chooses
+        all = false;
+        continue;
+      }
+      e.extension += " (chosen on the matched plate; RMSE ln p of the " + std::to_string(e.candidates.size()) +
+                     " top-layer thicknesses tried: " + tried + ")";
+    }
     const Obtained o = run.obtain(e.spec, e.effect, e.extension);
     std::optional<Obtained> oh;
     if (held_d > 0) {

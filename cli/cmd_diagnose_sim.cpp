@@ -69,6 +69,10 @@ std::vector<SimSoil> load_soils(db::Database& d) {
     s.curve = make_curve(s.z, s.p);
     if (const auto row = db::find_job(d, r.job_id))
       s.has_spec = google::protobuf::TextFormat::ParseFromString(row->spec_text, &s.spec);
+    if (s.has_spec) {  // the grain size is a database axis too (finer-particle extensions, layered beds)
+      std::snprintf(buf, sizeof buf, ", grains r %.3g m", s.spec.particle().sphere_radius_m());
+      s.label += buf;
+    }
     out.push_back(std::move(s));
   }
   return out;

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Layered DEM study (issue 7): "measured" curves from a two-layer `tiny` bed with a fine, soft top layer
 # (bench/study/layered/fine-over-coarse.textproto; 12 seeds on each of the 0.06 and 0.08 m plates), a
-# database of 8 homogeneous `tiny` beds built by the real service (the DEM end-to-end test's sweep), then
+# database of homogeneous `tiny` beds built by the real service: the DEM end-to-end test's 8 (grain
+# radius 0.01 m) and, unless FINE=0, the same 8 with 0.005 m grains (a grain-size axis), then
 # `soilsweep diagnose --db --extend local`. Prints the shape effects and the gain rows.
-#   bench/study/run-layered-study.sh [OUT] [BIN] [SEEDS]   (defaults: a temp dir, build/cli/soilsweep, 12)
+#   [FINE=0] bench/study/run-layered-study.sh [OUT] [BIN] [SEEDS]   (defaults: a temp dir, build/cli/soilsweep, 12)
 # Cost on 2 cores (2026-12-14): ~25 s per run (3,000 spheres, dt 1.7e-5 s), 24 runs 5 min 45 s; the
-# database 7 s; the diagnosis with its two extension runs 20 s.
+# coarse database 7 s, the fine half ~4 min; the diagnosis with its extension runs 20 s (coarse) to a few min.
 set -uo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:-$(mktemp -d "${TMPDIR:-/tmp}/soilsweep-layered.XXXXXX")}
@@ -39,7 +40,13 @@ axes { path: "material.static_friction" values: ["0.2", "0.6"] }
 axes { path: "material.eepa.pull_off_force_n" values: ["0", "-60"] }
 axes { path: "bevameter.diameter_m" values: ["0.06", "0.08"] }
 SWEEP
-[ -f "$out/homogeneous.db" ] || "$bin" sweep "$out/homogeneous.textproto" --workers 2 --db "$out/homogeneous.db" --spool "$out/spool" >/dev/null
+sed -e 's/name: "homogeneous-tiny"/name: "homogeneous-tiny-fine"/' \
+  -e 's/numerics { rayleigh_fraction: 0.06 } }/numerics { rayleigh_fraction: 0.06 } particle { sphere_radius_m: 0.005 sphere_spacing_m: 0.005 } }/' \
+  "$out/homogeneous.textproto" >"$out/homogeneous-fine.textproto"
+if [ ! -f "$out/homogeneous.db" ]; then
+  "$bin" sweep "$out/homogeneous.textproto" --workers 2 --db "$out/homogeneous.db" --spool "$out/spool" >/dev/null
+  [ "${FINE:-1}" = 0 ] || "$bin" sweep "$out/homogeneous-fine.textproto" --workers 2 --db "$out/homogeneous.db" --spool "$out/spool" >/dev/null
+fi
 cp "$out/homogeneous.db" "$out/extended.db"
 "$bin" diagnose "$out"/measured-*.csv --db "$out/extended.db" --extend local --json --threads 1 >"$out/diagnose.json" 2>"$out/diagnose.err"
 "$bin" diagnose "$out"/measured-*.csv --db "$out/extended.db" --report "$out/diagnose.md" >/dev/null 2>&1
