@@ -23,7 +23,8 @@ gtest_discover_tests(diagnose_study DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
 # The DEM end to end: two-layer tiny bed as "measured", homogeneous tiny database built by the real
 # sweep service, diagnose --extend local and --extend submit against a real scheduler (~1-2 min).
 add_executable(diagnose_e2e test_dem_e2e.cpp)
-target_link_libraries(diagnose_e2e PRIVATE soilsweep_spec soilsweep_db soilsweep_proto soilsweep_flags GTest::gtest_main)
+target_link_libraries(diagnose_e2e PRIVATE diagnose_synth soilsweep_spec soilsweep_db soilsweep_proto soilsweep_flags
+                      GTest::gtest_main)
 target_compile_definitions(diagnose_e2e PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(diagnose_e2e soilsweep)
 gtest_discover_tests(diagnose_e2e DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration" TIMEOUT 900)

@@ -12,10 +12,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
 
 #include "../service/cluster.hpp"
 #include "soilsweep/spec/spec.hpp"
+#include "soilsweep/db/database.hpp"
+#include "soilsweep/db/jobs.hpp"
+#include "synth.hpp"
 
 namespace soilsweep::diagnose_test {
 namespace {
@@ -229,6 +233,67 @@ void submit_then_reuse() {
   std::fprintf(stderr, "[e2e submit] %s\n", row.c_str());
 }
 
+// The layered_bed extension on the homogeneous database: synthetic measured curves with a stiffer layer
+// (the seeded generator of the detector tests, on this database's two plates; the test passes only the
+// CSV), `--extend local` builds two-layer beds of the soils matching above and below the knee, runs each
+// candidate top-layer thickness on the matched plate, keeps the one with the lowest RMSE of ln p there
+// and runs the held-out plate for it. Checked: the kept candidate is the best of those tried (as
+// printed), the held-out error is reported, and the stored extension job has two layers, each with its
+// soil's particles.
+void layered_extension_keeps_the_best_thickness() {
+  TempDir dir("diag-e2e-layered");
+  const std::string db = dir / "soils.db";
+  fs::copy_file(g_world->db, db);
+  SynthOptions o;
+  o.plant = Plant::layered_bed;
+  o.diameters_m = kPlates;
+  // The database's sinkage range (the tiny preset's 0.04 m stroke): both sides of the knee must lie in
+  // it for the soils above and below to be matched. The planted interface is 1-1.5 radii of the 0.06 m
+  // plate (0.03-0.045 m); seed 8 puts it inside the range (seed 7 beyond it: not detected at 0.04 m).
+  o.z_max_m = 0.04;
+  const std::string csv = dir / "layered.csv";
+  write_csv(make_synthetic(o, 8), csv);
+  const Ran r = run_soilsweep({"diagnose", csv, "--db", db, "--extend", "local", "--json", "--threads", "1"},
+                              dir.path().string(), 300);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string& j = r.out;
+  ASSERT_NE(effect_block(j, "layered_bed").find("\"detected\": true"), std::string::npos) << j;
+  const std::string row = gain_row(j, "layered_bed");
+  ASSERT_FALSE(row.empty()) << j;
+  const double after = number_after(row, "rmse_ln_p_after");
+  EXPECT_TRUE(std::isfinite(after)) << row;
+  EXPECT_TRUE(std::isfinite(number_after(row, "heldout_rmse_ln_p_after"))) << row;
+  std::smatch m;
+  const std::string ext = row.substr(row.find("\"extension\""));
+  if (std::regex_search(ext, m, std::regex("thicknesses tried: ([^)]*)\\)"))) {
+    std::vector<double> tried;
+    const std::string list = m[1];
+    const std::regex number("[-0-9.eE+]+|nan");
+    for (auto it = std::sregex_iterator(list.begin(), list.end(), number); it != std::sregex_iterator(); ++it)
+      tried.push_back(it->str() == "nan" ? std::nan("") : std::stod(it->str()));
+    ASSERT_GE(tried.size(), 2u) << row;
+    double best = std::numeric_limits<double>::infinity();
+    for (double v : tried)
+      if (std::isfinite(v)) best = std::min(best, v);
+    EXPECT_NEAR(after, best, 0.005 * best + 1e-9) << row;  // printed to 3 significant digits
+  }
+  // the stored extension job: two layers, each with its soil's material and particles
+  std::smatch jm;
+  ASSERT_TRUE(std::regex_search(row, jm, std::regex("\"job\": \"([0-9]+)\""))) << row;
+  auto d = db::Database::open(db);
+  const auto jr = db::find_job(d, static_cast<std::int64_t>(std::stoll(jm[1])));
+  ASSERT_TRUE(jr.has_value()) << row;
+  v1::SimSpec ext_spec;
+  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(jr->spec_text, &ext_spec)) << jr->spec_text;
+  ASSERT_EQ(ext_spec.bed().layers_size(), 2) << jr->spec_text;
+  for (const auto& l : ext_spec.bed().layers()) {
+    EXPECT_TRUE(l.has_material()) << jr->spec_text;
+    EXPECT_GT(l.particle().sphere_radius_m(), 0) << jr->spec_text;
+    EXPECT_GT(l.thickness_m(), 0) << jr->spec_text;
+  }
+  std::fprintf(stderr, "[e2e layered] %s\n", row.c_str());
+}
+
 // One test (ctest runs each test in its own process, and the shared setup is most of the cost).
 TEST_F(DemEndToEnd, LocalExtensionThenSubmitToARunningScheduler) {
   ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
@@ -239,6 +304,10 @@ TEST_F(DemEndToEnd, LocalExtensionThenSubmitToARunningScheduler) {
   {
     SCOPED_TRACE("--extend submit, then local reuse");
     submit_then_reuse();
+  }
+  {
+    SCOPED_TRACE("layered_bed extension: the best top-layer thickness on the matched plate");
+    layered_extension_keeps_the_best_thickness();
   }
 }
 
