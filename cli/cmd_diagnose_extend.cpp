@@ -213,11 +213,11 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       // stress is still ~65 % of the surface pressure 0.5 D below the plate, ~28 % at 1 D). Top-layer
       // thicknesses H, H + D/2 and H + D (those leaving two coarse grains below) are run on the
       // matched plate and the best one is the extension (docs/diagnosis.md).
-      const double grain = 4 * std::max(su.particle().sphere_radius_m(), sl.particle().sphere_radius_m());
+      const double two_grains = 4 * std::max(su.particle().sphere_radius_m(), sl.particle().sphere_radius_m());
       Ext e{"layered_bed", "", {}, {}};
       for (double c : {0.0, 0.5, 1.0}) {
         const double h = H + c * t.diameter_m;
-        if (c > 0 && h > top - grain) break;
+        if (c > 0 && h > top - two_grains) break;
         v1::SimSpec s = su;
         s.set_name(su.name() + "-two-layer");
         s.mutable_bed()->clear_layers();
@@ -304,11 +304,12 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
   }
   bool all = true;
   for (auto& e : exts) {
+    std::optional<Obtained> chosen;  // the matched-plate run of the kept candidate
     if (e.candidates.size() > 1) {  // choose on the matched plate
       double best = std::numeric_limits<double>::infinity();
       std::string tried;
       for (const auto& [what, spec] : e.candidates) {
-        const Obtained c = run.obtain(spec, e.effect, what);
+        Obtained c = run.obtain(spec, e.effect, what);
         const double err = c.ok ? rmse_lnp(t, make_curve(c.z, c.p), t.lo, t.hi) : kNaN;
         char buf[64];
         std::snprintf(buf, sizeof buf, "%s%.3g", tried.empty() ? "" : " / ", err);
@@ -317,6 +318,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
           best = err;
           e.extension = what;
           e.spec = spec;
+          chosen = std::move(c);
         }
       }
       if (!std::isfinite(best)) {  // none done yet (submitted, or failed): a rerun chooses
@@ -326,7 +328,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       e.extension += " (chosen on the matched plate; RMSE ln p of the " + std::to_string(e.candidates.size()) +
                      " top-layer thicknesses tried: " + tried + ")";
     }
-    const Obtained o = run.obtain(e.spec, e.effect, e.extension);
+    const Obtained o = chosen ? *chosen : run.obtain(e.spec, e.effect, e.extension);
     std::optional<Obtained> oh;
     if (held_d > 0) {
       v1::SimSpec h = e.spec;

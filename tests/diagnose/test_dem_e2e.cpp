@@ -265,7 +265,9 @@ void layered_extension_keeps_the_best_thickness() {
   EXPECT_TRUE(std::isfinite(number_after(row, "heldout_rmse_ln_p_after"))) << row;
   std::smatch m;
   const std::string ext = row.substr(row.find("\"extension\""));
-  if (std::regex_search(ext, m, std::regex("thicknesses tried: ([^)]*)\\)"))) {
+  // seed 8 puts the knee shallow enough for at least two thicknesses to fit above two grains
+  ASSERT_TRUE(std::regex_search(ext, m, std::regex("thicknesses tried: ([^)]*)\\)"))) << row;
+  {
     std::vector<double> tried;
     const std::string list = m[1];
     const std::regex number("[-0-9.eE+]+|nan");
