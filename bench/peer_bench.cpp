@@ -164,7 +164,8 @@ int make(const Args& a) {
 // then times `steps` steps after `warm`.
 int clumps(const Args& a) {
   const double L = a.box;
-  // the fall: a few first impacts overshoot the 0.9 r guard; the maximum overlap is printed
+  // the fall: a few first impacts overshoot the 0.9 r guard; max_overlap_fraction printed below is the
+  // largest overlap seen at the end of each 1000-step chunk of the settle, not at every step
   World w = make_world(L, L, a.threads, a.dt, ContactLaw::Eepa, 5);
   Material m = bench_material();
   m.static_friction = 0.6;
