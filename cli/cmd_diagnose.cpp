@@ -79,10 +79,13 @@ void print_text(const dg::Diagnosis& d, const dg::SimulationReport& sim, const d
   } else {
     std::printf("simulation: %s\n", sim.reason.c_str());
   }
-  for (const auto& r : gain.rows)
-    std::printf("gain %s (%s): RMSE ln p %.4g -> %.4g, Eq. 6 %.4g -> %.4g (job %s); held-out plate %.3g m: "
+  for (const auto& r : gain.rows) {
+    const std::string jobs = r.replicates > 1 ? "job " + r.job + ", mean of " + std::to_string(r.replicates) + " seeds"
+                                              : "job " + r.job;
+    std::printf("gain %s (%s): RMSE ln p %.4g -> %.4g, Eq. 6 %.4g -> %.4g (%s); held-out plate %.3g m: "
                 "RMSE ln p %.4g -> %.4g\n", r.effect.c_str(), r.extension.c_str(), r.rmse_lnp_before, r.rmse_lnp_after,
-                r.eq6_before, r.eq6_after, r.job.c_str(), r.heldout_diameter_m, r.heldout_before, r.heldout_after);
+                r.eq6_before, r.eq6_after, jobs.c_str(), r.heldout_diameter_m, r.heldout_before, r.heldout_after);
+  }
   if (!gain.evaluated && !gain.reason.empty()) std::printf("gain: %s\n", gain.reason.c_str());
   for (const auto& n : gain.notes) std::printf("note: %s\n", n.c_str());
 }

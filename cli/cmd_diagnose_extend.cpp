@@ -45,7 +45,8 @@ const dg::Estimate* find_param(const dg::Effect& e, const std::string& name) {
 // A simulated curve obtained for a spec: from the database, from a local run, or not yet (submitted).
 struct Obtained {
   bool ok = false;
-  std::string job;
+  std::string job;  // the first replicate's
+  int replicates = 1;
   std::vector<double> z, p;
   double k = 0, n = 0;
 };
@@ -58,7 +59,36 @@ class Runner {
       : dbh_(dbh), db_path_(std::move(db_path)), mode_(std::move(mode)), scheduler_(std::move(scheduler)),
         threads_(threads), gain_(gain), engine_(runner_.engine_version()) {}
 
-  Obtained obtain(const v1::SimSpec& spec, const std::string& effect, const std::string& what) {
+  // `spec` once per seed of `seeds` (the base soil's replicates; empty or one: the spec's own seed),
+  // reduced to the replicate mean curve and the law of the mean ln p. Not ok unless every replicate is.
+  Obtained obtain(const v1::SimSpec& spec, const std::vector<std::uint64_t>& seeds, const std::string& effect,
+                  const std::string& what) {
+    if (seeds.size() <= 1) return obtain_one(spec, effect, what);
+    Obtained o;
+    o.ok = true;
+    o.replicates = static_cast<int>(seeds.size());
+    std::vector<std::vector<double>> zs, ps;
+    double lk = 0, n = 0;
+    for (const std::uint64_t seed : seeds) {
+      v1::SimSpec s = spec;
+      s.mutable_numerics()->set_seed(seed);
+      const Obtained r = obtain_one(s, effect, what + ", seed " + std::to_string(seed));
+      if (!r.ok) { o.ok = false; continue; }  // run (or submit) the others all the same
+      if (o.job.empty()) o.job = r.job;
+      zs.push_back(r.z);
+      ps.push_back(r.p);
+      lk += std::log(r.k);
+      n += r.n;
+    }
+    if (!o.ok) return o;
+    replicate_mean(zs, ps, o.z, o.p);
+    o.k = std::exp(lk / static_cast<double>(seeds.size()));
+    o.n = n / static_cast<double>(seeds.size());
+    return o;
+  }
+
+ private:
+  Obtained obtain_one(const v1::SimSpec& spec, const std::string& effect, const std::string& what) {
     Obtained o;
     const std::string key = spec::job_key(spec, engine_);
     const std::string sweep_name = "diagnose-" + effect + "-" + key.substr(0, 10);
@@ -128,7 +158,6 @@ class Runner {
     return o;
   }
 
- private:
   Obtained stored(const db::JobRow& job, const std::string& what) {
     Obtained o;
     o.ok = true;
@@ -277,6 +306,9 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     return;
   }
   Runner run(dbh, db_path, mode, scheduler, threads, gain);
+  // Every extension (and the base soil at the held-out plate, when the database lacks it) is run with
+  // the base soil's replicate seeds and compared as a replicate mean, like the base soil.
+  const std::vector<std::uint64_t> seeds = base_soil->seeds;
   // Held-out plate: the simulated diameter closest to it; the base soil there (same spec but the
   // plate: from the database, else run or submitted like an extension).
   double held_d = 0;
@@ -298,7 +330,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     if (!held_before) {
       v1::SimSpec b = base;
       b.mutable_bevameter()->set_diameter_m(held_d);
-      const Obtained o = run.obtain(b, "heldout", fmt("base soil at the held-out plate %.3g m", held_d));
+      const Obtained o = run.obtain(b, seeds, "heldout", fmt("base soil at the held-out plate %.3g m", held_d));
       if (o.ok) held_before = make_curve(o.z, o.p);
     }
   }
@@ -309,7 +341,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       double best = std::numeric_limits<double>::infinity();
       std::string tried;
       for (const auto& [what, spec] : e.candidates) {
-        Obtained c = run.obtain(spec, e.effect, what);
+        Obtained c = run.obtain(spec, seeds, e.effect, what);
         const double err = c.ok ? rmse_lnp(t, make_curve(c.z, c.p), t.lo, t.hi) : kNaN;
         char buf[64];
         std::snprintf(buf, sizeof buf, "%s%.3g", tried.empty() ? "" : " / ", err);
@@ -328,12 +360,12 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       e.extension += " (chosen on the matched plate; RMSE ln p of the " + std::to_string(e.candidates.size()) +
                      " top-layer thicknesses tried: " + tried + ")";
     }
-    const Obtained o = chosen ? *chosen : run.obtain(e.spec, e.effect, e.extension);
+    const Obtained o = chosen ? *chosen : run.obtain(e.spec, seeds, e.effect, e.extension);
     std::optional<Obtained> oh;
     if (held_d > 0) {
       v1::SimSpec h = e.spec;
       h.mutable_bevameter()->set_diameter_m(held_d);
-      oh = run.obtain(h, e.effect, e.extension + fmt(", held-out plate %.3g m", held_d));
+      oh = run.obtain(h, seeds, e.effect, e.extension + fmt(", held-out plate %.3g m", held_d));
     }
     if (!o.ok || (oh && !oh->ok)) all = false;
     if (!o.ok) continue;
@@ -342,6 +374,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     row.extension = e.extension;
     row.spec_name = e.spec.name();
     row.job = o.job;
+    row.replicates = o.replicates;
     row.rmse_lnp_before = rmse_lnp(t, base_soil->curve, t.lo, t.hi);
     row.rmse_lnp_after = rmse_lnp(t, make_curve(o.z, o.p), t.lo, t.hi);
     row.eq6_before = eq6_rel(t, base_soil->k, base_soil->n);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "common.hpp"
@@ -46,8 +47,39 @@ Curve make_curve(const std::vector<double>& z, const std::vector<double>& p) {
   return c;
 }
 
+void replicate_mean(const std::vector<std::vector<double>>& zs, const std::vector<std::vector<double>>& ps,
+                    std::vector<double>& z, std::vector<double>& p) {
+  z.clear();
+  p.clear();
+  if (zs.size() == 1) {
+    z = zs[0];
+    p = ps[0];
+    return;
+  }
+  std::vector<Curve> cs;
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < zs.size(); ++i) {
+    cs.push_back(make_curve(zs[i], ps[i]));
+    if (cs.back().z.size() < 2) return;  // a replicate without a loading curve: no common range
+    lo = std::max(lo, cs.back().z.front());
+    hi = std::min(hi, cs.back().z.back());
+  }
+  std::vector<double> grid;
+  for (const auto& c : cs)
+    for (double v : c.z)
+      if (v >= lo && v <= hi) grid.push_back(v);
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  for (double v : grid) {
+    double s = 0;
+    for (const auto& c : cs) s += c.ln_p(v);
+    z.push_back(v);
+    p.push_back(std::exp(s / static_cast<double>(cs.size())));
+  }
+}
+
 std::vector<SimSoil> load_soils(db::Database& d) {
-  std::vector<SimSoil> out;
+  std::vector<SimSoil> jobs;
   for (const auto& r : db::query_results(d)) {
     if (!r.fit_ok || !(r.k_si > 0)) continue;
     // Extended models run by diagnose are not database soils: matching them would make the next
@@ -66,13 +98,46 @@ std::vector<SimSoil> load_soils(db::Database& d) {
       s.z.push_back(p.sinkage_m);
       s.p.push_back(p.pressure_pa);
     }
-    s.curve = make_curve(s.z, s.p);
     if (const auto row = db::find_job(d, r.job_id))
       s.has_spec = google::protobuf::TextFormat::ParseFromString(row->spec_text, &s.spec);
     if (s.has_spec) {  // the grain size is a database axis too (finer-particle extensions, layered beds)
       std::snprintf(buf, sizeof buf, ", grains r %.3g m", s.spec.particle().sphere_radius_m());
       s.label += buf;
     }
+    jobs.push_back(std::move(s));
+  }
+  // Replicates (specs equal but for the seed) become one soil, in the query's order of their first
+  // result; within a soil, by job id.
+  std::vector<SimSoil> out;
+  std::map<std::string, std::vector<size_t>> groups;
+  std::vector<std::string> order;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const std::string key = jobs[i].has_spec ? soil_key(jobs[i].spec, false, false, false)
+                                             : "job " + std::to_string(jobs[i].job);
+    if (groups.find(key) == groups.end()) order.push_back(key);
+    groups[key].push_back(i);
+  }
+  for (const auto& key : order) {
+    auto& idx = groups[key];
+    std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return jobs[a].job < jobs[b].job; });
+    SimSoil s = jobs[idx[0]];
+    std::vector<std::vector<double>> zs, ps;
+    double lk = 0, n = 0;
+    for (size_t i : idx) {
+      s.replicates.push_back(jobs[i].job);
+      s.seeds.push_back(jobs[i].has_spec ? jobs[i].spec.numerics().seed() : 0);
+      zs.push_back(jobs[i].z);
+      ps.push_back(jobs[i].p);
+      lk += std::log(jobs[i].k);
+      n += jobs[i].n;
+    }
+    if (idx.size() > 1) {
+      replicate_mean(zs, ps, s.z, s.p);
+      s.k = std::exp(lk / static_cast<double>(idx.size()));
+      s.n = n / static_cast<double>(idx.size());
+      s.label += ", mean of " + std::to_string(idx.size()) + " seeds";
+    }
+    s.curve = make_curve(s.z, s.p);
     out.push_back(std::move(s));
   }
   return out;
@@ -158,6 +223,7 @@ double eq6_rel(const Target& t, double k, double n) {
 
 std::string soil_key(v1::SimSpec s, bool clear_diameter, bool clear_grain, bool clear_box) {
   s.clear_name();
+  s.mutable_numerics()->clear_seed();
   if (clear_diameter) s.mutable_bevameter()->clear_diameter_m();
   if (clear_grain) {
     s.mutable_particle()->clear_sphere_radius_m();

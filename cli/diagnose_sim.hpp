@@ -36,10 +36,22 @@ struct Curve {
 };
 Curve make_curve(const std::vector<double>& z, const std::vector<double>& p);
 
-// One fitted result of the database with its curve and stored spec (jobs of diagnose's own
-// extension sweeps, "diagnose-*", are left out).
+// The replicate mean of one soil's curves (the same spec run with different seeds): at every
+// recorded sinkage of any replicate inside the range all of them cover, p = exp(mean ln p). A DEM
+// bed of a few hundred grains scatters by ~0.5 in ln p from seed to seed, so one run cannot show
+// the gain of an extension; the mean of N seeds scatters sqrt(N) times less. One curve is returned
+// as recorded.
+void replicate_mean(const std::vector<std::vector<double>>& zs, const std::vector<std::vector<double>>& ps,
+                    std::vector<double>& z, std::vector<double>& p);
+
+// One simulated soil of the database with its curve and stored spec (jobs of diagnose's own
+// extension sweeps, "diagnose-*", are left out). Jobs whose specs differ only in numerics.seed are
+// replicates of one soil: the curve is their replicate mean, k and n the means of ln k and n (the
+// law of the mean ln p), `job` the first of `replicates`, and the spec the first one's.
 struct SimSoil {
   std::int64_t job = 0;
+  std::vector<std::int64_t> replicates;  // job ids, ascending
+  std::vector<std::uint64_t> seeds;      // their seeds, in the same order
   std::string label;
   double diameter_m = 0, k = 0, n = 0;
   std::vector<double> z, p;
@@ -69,7 +81,7 @@ double rmse_lnp(const Target& t, const Curve& c, double lo, double hi);
 double eq6_rel(const Target& t, double k, double n);
 
 // The same soil apart from the fields `clear` blanks (e.g. the plate diameter): equal canonical
-// text once those fields are cleared in both.
+// text once those fields and the seed (replicates are one soil) are cleared in both.
 std::string soil_key(v1::SimSpec s, bool clear_diameter, bool clear_grain, bool clear_box);
 
 db::Database open_db(const std::string& path, db::OpenMode mode);

@@ -133,6 +133,7 @@ std::string to_json(const Diagnosis& d, const std::vector<std::string>& files,
     const GainRow& r = gain.rows[i];
     o << (i ? ", " : "") << "\n    {\"effect\": " << str(r.effect) << ", \"extension\": " << str(r.extension)
       << ", \"spec\": " << str(r.spec_name) << ", \"job\": " << str(r.job)
+      << ", \"replicates\": " << r.replicates
       << ", \"rmse_ln_p_before\": " << num(r.rmse_lnp_before) << ", \"rmse_ln_p_after\": " << num(r.rmse_lnp_after)
       << ", \"eq6_rel_before\": " << num(r.eq6_before) << ", \"eq6_rel_after\": " << num(r.eq6_after)
       << ", \"heldout_plate_diameter_m\": " << num(r.heldout_diameter_m)
@@ -195,7 +196,8 @@ std::string to_markdown(const Diagnosis& d, const std::vector<std::string>& file
   o << "\n## Gain of the extended simulations\n\n";
   if (!gain.evaluated) o << (gain.reason.empty() ? "not run (`--extend none`)" : gain.reason) << "\n";
   for (const auto& r : gain.rows)
-    o << "- `" << r.effect << "` (" << r.extension << ", job " << r.job << "): RMSE ln p " << num(r.rmse_lnp_before)
+    o << "- `" << r.effect << "` (" << r.extension << ", job " << r.job
+      << (r.replicates > 1 ? ", mean of " + std::to_string(r.replicates) + " seeds" : std::string()) << "): RMSE ln p " << num(r.rmse_lnp_before)
       << " -> " << num(r.rmse_lnp_after) << ", Eq. 6 " << num(r.eq6_before) << " -> " << num(r.eq6_after)
       << "; held-out plate " << num(r.heldout_diameter_m) << " m: RMSE ln p " << num(r.heldout_before) << " -> "
       << num(r.heldout_after) << "\n";

@@ -1,10 +1,10 @@
 // The DEM end to end (issue 7): "measured" curves come from a two-layer `tiny` bed run through the
-// real `soilsweep run` (a loose cohesionless top layer over the preset's cohesive bed, several seeds on
-// two plates), the database holds homogeneous `tiny` beds built by the real service
-// (`soilsweep sweep --workers 2 --db`), and `soilsweep diagnose --db --extend local|submit` must name
-// what the two-layer bed does to the curves, run the extension through the DEM and show the gain on
-// the matched and on the held-out plate. The test passes only the curves: the layer, its thickness
-// and its material never reach the analysis.
+// real `soilsweep run` (a soft cohesionless top layer over the preset's cohesive bed with extra
+// pre-compression, 16 seeds on each of two plates), the database holds homogeneous `tiny` beds built by
+// the real service (`soilsweep sweep --workers 2 --db`, 3 seeds each), and `soilsweep diagnose --db
+// --extend local|submit` must find `layered_bed`, run the two-layer extension through the DEM and show
+// the gain on the matched and on the held-out plate. The test passes only the curves: the layers, their
+// thickness and their materials never reach the analysis.
 #include <gtest/gtest.h>
 
 #include <google/protobuf/text_format.h>
@@ -42,17 +42,22 @@ World* g_world = nullptr;
 const std::vector<double> kPlates = {0.06, 0.08};
 const std::vector<int> kSeeds = {11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26};
 
-// The "measured" soil: the tiny preset with a cohesionless 45 mm top layer over its own cohesive bed,
-// traced finely (0.25 mm per point). Built here so that the analysis never sees it.
+// The "measured" soil: the tiny preset with a soft 45 mm top layer (cohesionless, friction 0.2) over
+// a 75 mm bottom layer of the preset's cohesive soil given 0.02 m extra pre-compression before the top
+// is placed; traced finely (0.25 mm per point) over a 0.045 m stroke. Built here so that the analysis
+// never sees it.
 std::string write_two_layer_spec(const std::string& path) {
   v1::SimSpec s = spec::load_sim_spec(SOILSWEEP_SOURCE_DIR "/presets/tiny.textproto");
   s.mutable_bevameter()->set_save_interval_s(0.0025);
+  s.mutable_bevameter()->set_duration_s(0.45);
   s.mutable_numerics()->set_rayleigh_fraction(0.06);  // 0.1 trips the overlap guard on some seeds at 0.04 m
   auto* bottom = s.mutable_bed()->add_layers();
   bottom->set_thickness_m(0.075);
+  bottom->set_precompression_m(0.02);
   auto* top = s.mutable_bed()->add_layers();
   top->set_thickness_m(0.045);
   *top->mutable_material() = s.material();
+  top->mutable_material()->set_static_friction(0.2);
   top->mutable_material()->mutable_eepa()->set_pull_off_force_n(0);
   std::string text;
   google::protobuf::TextFormat::PrintToString(s, &text);
@@ -126,14 +131,16 @@ class DemEndToEnd : public ::testing::Test {
       }
       w.measured.push_back(f);
     }
-    // The homogeneous database through the real service: 2 frictions x 2 pull-off forces x 2 plates.
+    // The homogeneous database through the real service: 2 frictions x 2 pull-off forces x 2 plates x
+    // 3 seeds (replicates: diagnose compares replicate means, and runs its extensions with these seeds).
     const std::string sweep = w.dir / "homogeneous.textproto";
     test::write_file(sweep,
                      "name: \"homogeneous-tiny\"\nbase_preset: \"tiny\"\n"
-                     "base { bevameter { save_interval_s: 0.0025 } numerics { rayleigh_fraction: 0.06 } }\n"
+                     "base { bevameter { save_interval_s: 0.0025 duration_s: 0.45 } numerics { rayleigh_fraction: 0.06 } }\n"
                      "axes { path: \"material.static_friction\" values: [\"0.2\", \"0.6\"] }\n"
                      "axes { path: \"material.eepa.pull_off_force_n\" values: [\"0\", \"-60\"] }\n"
-                     "axes { path: \"bevameter.diameter_m\" values: [\"0.06\", \"0.08\"] }\n");
+                     "axes { path: \"bevameter.diameter_m\" values: [\"0.06\", \"0.08\"] }\n"
+                     "seeds: [1, 2, 3]\n");
     w.db = w.dir / "homogeneous.db";
     const Ran r = run_soilsweep({"sweep", sweep, "--workers", "2", "--db", w.db, "--spool", w.dir / "spool"},
                                 w.dir.path().string(), 600);
@@ -172,117 +179,27 @@ std::vector<std::string> diagnose_args(const std::string& db, const std::string&
   return a;
 }
 
-// The two-layer bed's loose top shows as a seating zero error; the DEM extension for it (a loose top
-// layer on the best-matching homogeneous soil) must bring the simulation closer to the measurement on
-// the matched plate. The held-out plate's error is reported (finite, the right plate) but not required
-// to fall: with engine 1.1 (stray particles removed before penetration) it rises on this bed
-// (docs/diagnosis.md "The DEM end to end"); with engine 1.0 it had fallen. 16 seeds per plate: with 8,
-// engine 1.1 curves give the offset at p = 0.03 only, above the detector's 0.001.
-void local_extension_improves_the_match() {
-  TempDir dir("diag-e2e-local");
-  const std::string db = dir / "soils.db";
-  fs::copy_file(g_world->db, db);
-  const Ran r = run_soilsweep(diagnose_args(db, "local"), dir.path().string(), 300);
-  ASSERT_EQ(r.status, 0) << r.err;
-  const std::string& j = r.out;
-  EXPECT_NE(effect_block(j, "seating_offset").find("\"detected\": true"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"simulation\": {\"evaluated\": true"), std::string::npos) << j;
-  const std::string row = gain_row(j, "seating_offset");
-  ASSERT_FALSE(row.empty()) << j;
-  const double before = number_after(row, "rmse_ln_p_before"), after = number_after(row, "rmse_ln_p_after");
-  const double hb = number_after(row, "heldout_rmse_ln_p_before"), ha = number_after(row, "heldout_rmse_ln_p_after");
-  EXPECT_LT(after, before) << row;
-  EXPECT_TRUE(std::isfinite(ha) && std::isfinite(hb)) << row;
-  EXPECT_NEAR(number_after(row, "heldout_plate_diameter_m"), 0.06, 1e-9) << row;
-  EXPECT_NE(r.err.find("running seating_offset"), std::string::npos) << r.err;
-  std::fprintf(stderr, "[e2e] %s\n[e2e] seating_offset: %s\n[e2e] layered_bed: %s\n", row.c_str(),
-               effect_block(j, "seating_offset").substr(0, 900).c_str(), effect_block(j, "layered_bed").substr(0, 900).c_str());
-}
-
-// --extend submit against a real scheduler on a loopback port: the extension specs arrive as sweeps, a
-// real worker runs them into the same database, and a later --extend local reuses the stored results
-// (no DEM run in diagnose) and reports the same gain as a local run (bit-identical jobs).
-void submit_then_reuse() {
-  test::Cluster c("diag-e2e-submit");
-  fs::copy_file(g_world->db, c.db_path);
-  c.start_scheduler();
-  c.start_worker("w1");
-  std::vector<std::string> args = diagnose_args(c.db_path, "submit");
-  args.insert(args.end(), {"--scheduler", c.client_ep()});
-  const Ran s = run_soilsweep(args, c.dir.path().string(), 60);
-  ASSERT_EQ(s.status, 0) << s.err << c.logs();
-  EXPECT_NE(s.out.find("\"mode\": \"submit\""), std::string::npos);
-  std::vector<std::string> sweeps;
-  const std::regex re("submitted sweep (diagnose-[a-z_]+-[0-9a-f]+)");
-  for (auto it = std::sregex_iterator(s.out.begin(), s.out.end(), re); it != std::sregex_iterator(); ++it)
-    sweeps.push_back((*it)[1]);
-  ASSERT_GE(sweeps.size(), 1u) << s.out;
-  EXPECT_EQ(s.err.find("locally"), std::string::npos) << "submit ran a job in-process: " << s.err;
-  for (const auto& sw : sweeps) ASSERT_TRUE(c.wait_sweep_finished(sw, 240)) << sw << "\n" << c.logs();
-  // --extend local writes jobs into the database: not while a scheduler serves it (it would lease them).
-  c.scheduler->kill(SIGTERM);
-  EXPECT_EQ(c.scheduler->wait(20), 0) << c.logs();
-  const Ran l = run_soilsweep(diagnose_args(c.db_path, "local"), c.dir.path().string(), 120);
-  ASSERT_EQ(l.status, 0) << l.err;
-  EXPECT_EQ(l.err.find("locally"), std::string::npos) << "expected every result reused: " << l.err;
-  const std::string row = gain_row(l.out, "seating_offset");
-  ASSERT_FALSE(row.empty()) << l.out;
-  EXPECT_LT(number_after(row, "rmse_ln_p_after"), number_after(row, "rmse_ln_p_before")) << row;
-  EXPECT_TRUE(std::isfinite(number_after(row, "heldout_rmse_ln_p_after"))) << row;
-  EXPECT_NE(l.out.find("reused from the database"), std::string::npos) << l.out;
-  std::fprintf(stderr, "[e2e submit] %s\n", row.c_str());
-}
-
-// The layered_bed extension on the homogeneous database: synthetic measured curves with a stiffer layer
-// (the seeded generator of the detector tests, on this database's two plates; the test passes only the
-// CSV), `--extend local` builds two-layer beds of the soils matching above and below the knee, runs each
-// candidate top-layer thickness on the matched plate, keeps the one with the lowest RMSE of ln p there
-// and runs the held-out plate for it. Checked: the kept candidate is the best of those tried (as
-// printed), the held-out error is reported, and the stored extension job has two layers, each with its
-// soil's particles.
-void layered_extension_keeps_the_best_thickness() {
-  TempDir dir("diag-e2e-layered");
-  const std::string db = dir / "soils.db";
-  fs::copy_file(g_world->db, db);
-  SynthOptions o;
-  o.plant = Plant::layered_bed;
-  o.diameters_m = kPlates;
-  // The database's sinkage range (the tiny preset's 0.04 m stroke): both sides of the knee must lie in
-  // it for the soils above and below to be matched. The planted interface is 1-1.5 radii of the 0.06 m
-  // plate (0.03-0.045 m); seed 8 puts it inside the range (seed 7 beyond it: not detected at 0.04 m).
-  o.z_max_m = 0.04;
-  const std::string csv = dir / "layered.csv";
-  write_csv(make_synthetic(o, 8), csv);
-  const Ran r = run_soilsweep({"diagnose", csv, "--db", db, "--extend", "local", "--json", "--threads", "1"},
-                              dir.path().string(), 300);
-  ASSERT_EQ(r.status, 0) << r.err;
-  const std::string& j = r.out;
-  ASSERT_NE(effect_block(j, "layered_bed").find("\"detected\": true"), std::string::npos) << j;
-  const std::string row = gain_row(j, "layered_bed");
-  ASSERT_FALSE(row.empty()) << j;
-  const double after = number_after(row, "rmse_ln_p_after");
-  EXPECT_TRUE(std::isfinite(after)) << row;
-  EXPECT_TRUE(std::isfinite(number_after(row, "heldout_rmse_ln_p_after"))) << row;
+// The kept candidate of the layered_bed row: the best of the top-layer thicknesses tried (as
+// printed, 3 significant digits), and the stored extension job a two-layer bed, each layer with its
+// soil's material and particles.
+void check_layered_candidate(const std::string& row, const std::string& db_path) {
   std::smatch m;
+  const double after = number_after(row, "rmse_ln_p_after");
   const std::string ext = row.substr(row.find("\"extension\""));
-  // seed 8 puts the knee shallow enough for at least two thicknesses to fit above two grains
   ASSERT_TRUE(std::regex_search(ext, m, std::regex("thicknesses tried: ([^)]*)\\)"))) << row;
-  {
-    std::vector<double> tried;
-    const std::string list = m[1];
-    const std::regex number("[-0-9.eE+]+|nan");
-    for (auto it = std::sregex_iterator(list.begin(), list.end(), number); it != std::sregex_iterator(); ++it)
-      tried.push_back(it->str() == "nan" ? std::nan("") : std::stod(it->str()));
-    ASSERT_GE(tried.size(), 2u) << row;
-    double best = std::numeric_limits<double>::infinity();
-    for (double v : tried)
-      if (std::isfinite(v)) best = std::min(best, v);
-    EXPECT_NEAR(after, best, 0.005 * best + 1e-9) << row;  // printed to 3 significant digits
-  }
-  // the stored extension job: two layers, each with its soil's material and particles
+  std::vector<double> tried;
+  const std::string list = m[1];
+  const std::regex number("[-0-9.eE+]+|nan");
+  for (auto it = std::sregex_iterator(list.begin(), list.end(), number); it != std::sregex_iterator(); ++it)
+    tried.push_back(it->str() == "nan" ? std::nan("") : std::stod(it->str()));
+  ASSERT_GE(tried.size(), 2u) << row;
+  double best = std::numeric_limits<double>::infinity();
+  for (double v : tried)
+    if (std::isfinite(v)) best = std::min(best, v);
+  EXPECT_NEAR(after, best, 0.005 * best + 1e-9) << row;
   std::smatch jm;
   ASSERT_TRUE(std::regex_search(row, jm, std::regex("\"job\": \"([0-9]+)\""))) << row;
-  auto d = db::Database::open(db);
+  auto d = db::Database::open(db_path);
   const auto jr = db::find_job(d, static_cast<std::int64_t>(std::stoll(jm[1])));
   ASSERT_TRUE(jr.has_value()) << row;
   v1::SimSpec ext_spec;
@@ -293,23 +210,94 @@ void layered_extension_keeps_the_best_thickness() {
     EXPECT_GT(l.particle().sphere_radius_m(), 0) << jr->spec_text;
     EXPECT_GT(l.thickness_m(), 0) << jr->spec_text;
   }
-  std::fprintf(stderr, "[e2e layered] %s\n", row.c_str());
+}
+
+// The stiffer layer at depth shows as layered_bed; the two-layer DEM extension (the soils matching
+// above and below the knee, each top-layer thickness tried on the matched plate, run with the base
+// soil's three seeds and compared as a replicate mean) must at least halve the RMSE of ln p on the
+// matched plate and also lower it on the held-out plate, which is never used to choose or build it.
+std::string local_extension_improves_the_match() {
+  TempDir dir("diag-e2e-local");
+  const std::string db = dir / "soils.db";
+  fs::copy_file(g_world->db, db);
+  const Ran r = run_soilsweep(diagnose_args(db, "local"), dir.path().string(), 600);
+  EXPECT_EQ(r.status, 0) << r.err;
+  if (r.status != 0) return "";
+  const std::string& j = r.out;
+  EXPECT_NE(effect_block(j, "layered_bed").find("\"detected\": true"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"simulation\": {\"evaluated\": true"), std::string::npos) << j;
+  const std::string row = gain_row(j, "layered_bed");
+  EXPECT_FALSE(row.empty()) << j;
+  if (row.empty()) return "";
+  const double before = number_after(row, "rmse_ln_p_before"), after = number_after(row, "rmse_ln_p_after");
+  const double hb = number_after(row, "heldout_rmse_ln_p_before"), ha = number_after(row, "heldout_rmse_ln_p_after");
+  EXPECT_LE(after, 0.5 * before) << row;
+  EXPECT_LT(ha, hb) << row;
+  EXPECT_NEAR(number_after(row, "heldout_plate_diameter_m"), 0.06, 1e-9) << row;
+  EXPECT_EQ(number_after(row, "replicates"), 3) << row;
+  EXPECT_NE(r.err.find("running layered_bed"), std::string::npos) << r.err;
+  check_layered_candidate(row, db);
+  std::fprintf(stderr, "[e2e] %s\n[e2e] layered_bed: %s\n[e2e] seating_offset row: %s\n", row.c_str(),
+               effect_block(j, "layered_bed").substr(0, 900).c_str(), gain_row(j, "seating_offset").c_str());
+  return row;
+}
+
+// --extend submit against a real scheduler on a loopback port: the extension specs arrive as sweeps
+// (one per spec and seed), real workers run them into the same database, a second --extend submit
+// chooses the layered candidate from the stored results and submits its held-out plate, and a later
+// --extend local reuses every stored result (no DEM run in diagnose) and reports the gain of the local
+// run (bit-identical jobs).
+void submit_then_reuse(const std::string& local_row) {
+  test::Cluster c("diag-e2e-submit");
+  fs::copy_file(g_world->db, c.db_path);
+  c.start_scheduler();
+  c.start_worker("w1");
+  c.start_worker("w2");
+  std::vector<std::string> args = diagnose_args(c.db_path, "submit");
+  args.insert(args.end(), {"--scheduler", c.client_ep()});
+  const std::regex re("submitted sweep (diagnose-[a-z_]+-[0-9a-f]+)");
+  int rounds = 0;
+  for (; rounds < 3; ++rounds) {
+    const Ran s = run_soilsweep(args, c.dir.path().string(), 60);
+    ASSERT_EQ(s.status, 0) << s.err << c.logs();
+    EXPECT_NE(s.out.find("\"mode\": \"submit\""), std::string::npos);
+    EXPECT_EQ(s.err.find("locally"), std::string::npos) << "submit ran a job in-process: " << s.err;
+    std::vector<std::string> sweeps;
+    for (auto it = std::sregex_iterator(s.out.begin(), s.out.end(), re); it != std::sregex_iterator(); ++it)
+      sweeps.push_back((*it)[1]);
+    if (rounds == 0) {
+      ASSERT_GE(sweeps.size(), 1u) << s.out;
+    }
+    if (sweeps.empty()) break;  // everything is stored
+    for (const auto& sw : sweeps) ASSERT_TRUE(c.wait_sweep_finished(sw, 300)) << sw << "\n" << c.logs();
+  }
+  // round 1: the candidates and the other extensions; round 2: the chosen candidate's held-out plate
+  EXPECT_EQ(rounds, 2);
+  // --extend local writes jobs into the database: not while a scheduler serves it (it would lease them).
+  c.scheduler->kill(SIGTERM);
+  EXPECT_EQ(c.scheduler->wait(20), 0) << c.logs();
+  const Ran l = run_soilsweep(diagnose_args(c.db_path, "local"), c.dir.path().string(), 120);
+  ASSERT_EQ(l.status, 0) << l.err;
+  EXPECT_EQ(l.err.find("locally"), std::string::npos) << "expected every result reused: " << l.err;
+  const std::string row = gain_row(l.out, "layered_bed");
+  ASSERT_FALSE(row.empty()) << l.out;
+  for (const char* key : {"rmse_ln_p_before", "rmse_ln_p_after", "heldout_rmse_ln_p_before", "heldout_rmse_ln_p_after"})
+    EXPECT_EQ(number_after(row, key), number_after(local_row, key)) << key << "\n" << row << "\n" << local_row;
+  EXPECT_NE(l.out.find("reused from the database"), std::string::npos) << l.out;
+  std::fprintf(stderr, "[e2e submit] %s\n", row.c_str());
 }
 
 // One test (ctest runs each test in its own process, and the shared setup is most of the cost).
 TEST_F(DemEndToEnd, LocalExtensionThenSubmitToARunningScheduler) {
   ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
+  std::string local_row;
   {
     SCOPED_TRACE("--extend local");
-    local_extension_improves_the_match();
+    local_row = local_extension_improves_the_match();
   }
-  {
+  if (!local_row.empty()) {
     SCOPED_TRACE("--extend submit, then local reuse");
-    submit_then_reuse();
-  }
-  {
-    SCOPED_TRACE("layered_bed extension: the best top-layer thickness on the matched plate");
-    layered_extension_keeps_the_best_thickness();
+    submit_then_reuse(local_row);
   }
 }
 

@@ -132,7 +132,8 @@ struct SimulationReport {
   std::vector<std::string> unreachable;  // measured features no simulated soil produces
 };
 struct GainRow {
-  std::string effect, extension, spec_name, job;
+  std::string effect, extension, spec_name, job;  // job: the first replicate's
+  int replicates = 1;                              // seeds whose mean curve is compared (as the base soil's)
   double rmse_lnp_before = 0, rmse_lnp_after = 0;  // against the measured curve, shared range
   double eq6_before = 0, eq6_after = 0;            // relative Eq. 6 difference
   // The same metric on the held-out (smallest) plate, never used to choose or build the specs; NaN
