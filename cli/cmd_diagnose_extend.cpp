@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <variant>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -298,6 +299,52 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     std::snprintf(buf, sizeof buf, "graded bed: 3 layers, pre-compression %.3g..0 m with height", P);
     exts.push_back({"depth_gradient", buf, s, {}});
   }
+  // particle_scale: the two finest simulated grain sizes still disagree, so the next step of the
+  // convergence study: the base soil with grains 2/3 of the finest simulated (every size of the
+  // particle template, layers included, and the neighbour skin scaled alike). container_effect: the
+  // base soil in a box 1.5 x the largest simulated. The convergence check (ln p at z_ref against
+  // the previous step, and the measured resolution) is a note.
+  auto series_extreme = [&](bool grain) {
+    const std::string want = soil_key(base, true, grain, !grain);
+    double v = grain ? base.particle().sphere_radius_m() : std::max(base.bed().box_length_x_m(), base.bed().box_length_y_m());
+    const SimSoil* at = base_soil;
+    for (const auto& s : soils) {
+      if (!s.has_spec || soil_key(s.spec, true, grain, !grain) != want) continue;
+      const double x = grain ? s.spec.particle().sphere_radius_m()
+                             : std::max(s.spec.bed().box_length_x_m(), s.spec.bed().box_length_y_m());
+      if (grain ? x < v : x > v) { v = x; at = &s; }
+    }
+    return std::make_pair(v, at);
+  };
+  std::vector<std::pair<std::string, const SimSoil*>> convergence;  // effect -> the previous step's soil
+  if (d.effect("particle_scale").detected) {
+    const auto [finest, at] = series_extreme(true);
+    const double f = (2.0 / 3.0) * finest / base.particle().sphere_radius_m();
+    v1::SimSpec s = base;
+    s.set_name(base.name() + "-finer");
+    auto scale = [f](v1::Particle* p) {
+      p->set_sphere_radius_m(p->sphere_radius_m() * f);
+      p->set_sphere_spacing_m(p->sphere_spacing_m() * f);
+    };
+    scale(s.mutable_particle());
+    for (auto& l : *s.mutable_bed()->mutable_layers())
+      if (l.has_particle()) scale(l.mutable_particle());
+    s.mutable_numerics()->set_skin_m(s.numerics().skin_m() * f);
+    exts.push_back({"particle_scale",
+                    fmt("finer grains: sphere radius %.3g m", s.particle().sphere_radius_m()) +
+                        fmt(" (2/3 of the finest simulated, %.3g m)", finest),
+                    s, {}});
+    convergence.push_back({"particle_scale", at});
+  }
+  if (d.effect("container_effect").detected) {
+    const auto [largest, at] = series_extreme(false);
+    v1::SimSpec s = base;
+    s.set_name(base.name() + "-larger-box");
+    s.mutable_bed()->set_box_length_x_m(1.5 * largest);
+    s.mutable_bed()->set_box_length_y_m(1.5 * largest);
+    exts.push_back({"container_effect", fmt("larger box: %.3g m square (1.5 x the largest simulated)", 1.5 * largest), s, {}});
+    convergence.push_back({"container_effect", at});
+  }
   if (d.effect("plate_size_effect").detected)
     gain.notes.push_back("plate_size_effect: extension = the base soil at plate diameters x0.5 and x2 (ratio >= 2) "
                          "and the Reece form; not run here (compares simulated plates, not the measurement)");
@@ -383,6 +430,27 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       row.heldout_diameter_m = held->diameter_m;
       if (held_before) row.heldout_before = rmse_lnp(*held, *held_before, held->lo, held->hi);
       if (oh->ok) row.heldout_after = rmse_lnp(*held, make_curve(oh->z, oh->p), held->lo, held->hi);
+    }
+    for (const auto& [id, prev] : convergence) {
+      if (id != e.effect || !prev) continue;
+      const dg::Effect& eff = d.effect(id);
+      double zr = kNaN, res = kNaN;
+      for (const auto& ev : eff.evidence) {
+        if (ev.key == "z_ref_m" && std::holds_alternative<double>(ev.value)) zr = std::get<double>(ev.value);
+        if (ev.key == "measured_resolution_ln_p" && std::holds_alternative<double>(ev.value)) res = std::get<double>(ev.value);
+      }
+      if (!std::isfinite(zr)) continue;
+      const Curve after = make_curve(o.z, o.p);
+      const double change = std::abs(after.ln_p(zr) - soil_ln_p(*prev, zr));  // NaN outside the extension's curve
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "%s convergence: ln p at z_ref %.3g mm changes by %.3g from job %lld to the extension (job %s); "
+                    "the measured resolution is %.3g: %s",
+                    id.c_str(), zr * 1e3, change, static_cast<long long>(prev->job), o.job.c_str(), res,
+                    !std::isfinite(change) ? "not evaluable (outside the extension's curve)"
+                    : change <= res        ? "converged at this step"
+                                           : "not converged yet: a further step is needed");
+      gain.notes.push_back(buf);
     }
     gain.rows.push_back(row);
   }

@@ -5,6 +5,8 @@
 // data with a known truth, like the measured-data generator (synth.hpp); the DEM is not run here.
 #include <gtest/gtest.h>
 
+#include <google/protobuf/text_format.h>
+
 #include <cmath>
 #include <filesystem>
 #include <regex>
@@ -163,6 +165,48 @@ TEST_F(SizeCli, ConvergedGrainSeriesIsQuietAndABoxTrendIsFound) {
   EXPECT_NE(ps.find("\"detected\": false"), std::string::npos) << ps;
   EXPECT_NE(ce.find("\"evaluable\": true"), std::string::npos) << ce;
   EXPECT_NE(ce.find("\"detected\": true"), std::string::npos) << ce;
+}
+
+// --extend local on size trends: the next step of each convergence study runs through the DEM. The
+// database's soils are synthetic (their curves are factor x the measured soil's, as above); the
+// extensions are real `tiny` runs: the best match's soil (r 0.015 m, box 0.2 m) with grains 2/3 of
+// the finest simulated (0.01 m) and in a box 1.5 x the largest simulated (0.3 m). Checked: both rows,
+// their stored specs, and a convergence note each; the physical gain is not (the database is not DEM).
+TEST_F(SizeCli, SizeTrendsAreExtendedByTheNextConvergenceStep) {
+  const std::string db = dir / "extend.db";
+  write_db(db, {{0.02, 0.2, 1.4}, {0.015, 0.2, 1.0}, {0.015, 0.14, 1.5}}, synth);
+  const Ran r = test::run_soilsweep({"diagnose", csv, "--db", db, "--json", "--extend", "local"}, dir.path().string(), 300);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string& j = r.out;
+  ASSERT_NE(effect_block(j, "particle_scale").find("\"detected\": true"), std::string::npos) << j;
+  ASSERT_NE(effect_block(j, "container_effect").find("\"detected\": true"), std::string::npos) << j;
+  auto d = db::Database::open(db);
+  for (const char* id : {"particle_scale", "container_effect"}) {
+    SCOPED_TRACE(id);
+    const auto at = j.find(std::string("{\"effect\": \"") + id + "\"");
+    ASSERT_NE(at, std::string::npos) << j;
+    const std::string row = j.substr(at, j.find('}', at) - at + 1);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(row, m, std::regex("\"job\": \"([0-9]+)\""))) << row;
+    ASSERT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_after\": [0-9]"))) << row;
+    const auto job = db::find_job(d, static_cast<std::int64_t>(std::stoll(m[1])));
+    ASSERT_TRUE(job.has_value()) << row;
+    EXPECT_EQ(job->state, db::JobState::Done) << row;
+    v1::SimSpec sp;
+    ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(job->spec_text, &sp)) << job->spec_text;
+    if (std::string(id) == "particle_scale") {
+      EXPECT_NEAR(sp.particle().sphere_radius_m(), 0.01, 1e-12) << job->spec_text;
+      EXPECT_NEAR(sp.particle().sphere_spacing_m(), 0.01, 1e-12) << job->spec_text;
+      EXPECT_NEAR(sp.bed().box_length_x_m(), 0.2, 1e-12) << job->spec_text;
+    } else {
+      EXPECT_NEAR(sp.particle().sphere_radius_m(), 0.015, 1e-12) << job->spec_text;
+      EXPECT_NEAR(sp.bed().box_length_x_m(), 0.3, 1e-12) << job->spec_text;
+      EXPECT_NEAR(sp.bed().box_length_y_m(), 0.3, 1e-12) << job->spec_text;
+    }
+    EXPECT_NE(j.find(std::string(id) + " convergence: ln p at z_ref"), std::string::npos) << j;
+    std::fprintf(stderr, "[sizes] %s\n", row.c_str());
+  }
+  std::fprintf(stderr, "[sizes] %s\n", j.substr(j.find("\"notes\"")).c_str());
 }
 
 }  // namespace
