@@ -124,6 +124,7 @@ std::vector<SimSoil> load_soils(db::Database& d) {
     std::vector<std::vector<double>> zs, ps;
     double lk = 0, n = 0;
     for (size_t i : idx) {
+      s.replicate_fits.push_back({make_curve(jobs[i].z, jobs[i].p), jobs[i].k, jobs[i].n});
       s.replicates.push_back(jobs[i].job);
       s.seeds.push_back(jobs[i].has_spec ? jobs[i].spec.numerics().seed() : 0);
       zs.push_back(jobs[i].z);
@@ -146,6 +147,20 @@ std::vector<SimSoil> load_soils(db::Database& d) {
 double soil_ln_p(const SimSoil& s, double z) {
   const double v = s.curve.ln_p(z);
   return std::isfinite(v) ? v : std::log(s.k) + s.n * std::log(z);
+}
+
+double soil_se_ln_p(const SimSoil& s, double z) {
+  const size_t n = s.replicate_fits.size();
+  if (n < 2) return kNaN;
+  double sum = 0, sq = 0;
+  for (const auto& r : s.replicate_fits) {
+    const double c = r.curve.ln_p(z);
+    const double v = std::isfinite(c) ? c : std::log(r.k) + r.n * std::log(z);
+    sum += v;
+    sq += v * v;
+  }
+  const double var = std::max(0.0, (sq - sum * sum / static_cast<double>(n)) / static_cast<double>(n - 1));
+  return std::sqrt(var / static_cast<double>(n));
 }
 
 Target measured_target(const dg::Diagnosis& d, double diameter) {

@@ -39,6 +39,8 @@ std::vector<dg::SizeSeries> series_of(const std::vector<SimSoil>& soils, const T
     p.size_m = size;
     p.ratio = grain ? s.diameter_m / (2 * size) : size / s.diameter_m;
     p.ln_p_ref = soil_ln_p(s, zr);
+    p.se_ln_p_ref = soil_se_ln_p(s, zr);
+    p.replicates = static_cast<int>(s.replicates.size());
     p.rmse_lnp = rmse_lnp(t, s.curve, t.lo, t.hi);
     // One soil per size in a series (replicates at one size would be a seed study, not a size trend).
     const bool dup = std::any_of(g.points.begin(), g.points.end(), [&](const dg::SizePoint& q) {

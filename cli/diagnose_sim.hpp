@@ -56,6 +56,12 @@ struct SimSoil {
   double diameter_m = 0, k = 0, n = 0;
   std::vector<double> z, p;
   Curve curve;
+  // Each replicate's own curve and law (for the simulated scatter; one entry with one seed).
+  struct Replicate {
+    Curve curve;
+    double k = 0, n = 0;
+  };
+  std::vector<Replicate> replicate_fits;
   v1::SimSpec spec;  // the job's canonical spec as stored
   bool has_spec = false;
 };
@@ -63,6 +69,9 @@ std::vector<SimSoil> load_soils(db::Database& d);
 
 // ln p of the soil at z: its curve inside the curve's range, else its power law.
 double soil_ln_p(const SimSoil& s, double z);
+// Standard error of the soil's replicate-mean ln p at z (sd over its seeds / sqrt(seeds)); NaN with
+// one seed.
+double soil_se_ln_p(const SimSoil& s, double z);
 
 // The measured curve of one plate: mean over its trials of ln p of their chosen (robust) shape
 // model on a log grid over the depth range at least half of them cover, and its Bernstein law.

@@ -371,7 +371,21 @@ Effect size_effect(const std::string& id, const std::vector<SizeSeries>& series,
     return grain ? a.size_m < b.size_m : a.size_m > b.size_m;
   });
   const double change = std::abs(pts[0].ln_p_ref - pts[1].ln_p_ref);
-  const double resolution = 1.96 * ctx.measured_sd_ln_p / std::sqrt(static_cast<double>(ctx.measured_trials));
+  const double se_meas = ctx.measured_sd_ln_p / std::sqrt(static_cast<double>(ctx.measured_trials));
+  const bool sim_known = std::isfinite(pts[0].se_ln_p_ref) && std::isfinite(pts[1].se_ln_p_ref);
+  // Welch-Satterthwaite: the combined standard error and its degrees of freedom (measured trials - 1,
+  // replicates - 1 for each soil); the 97.5 % Student-t quantile (three seeds give 2 dof: the
+  // replicate sd itself is uncertain, and 1.96 would report ~3 % of converged series).
+  double var = se_meas * se_meas, den = std::pow(se_meas, 4) / std::max(1, ctx.measured_trials - 1);
+  if (sim_known)
+    for (int i = 0; i < 2; ++i) {
+      const double v = pts[i].se_ln_p_ref * pts[i].se_ln_p_ref;
+      var += v;
+      den += v * v / std::max(1, pts[i].replicates - 1);
+    }
+  const double dof = den > 0 ? var * var / den : 1e9;
+  const double quantile = student_t_quantile(0.975, dof);
+  const double resolution = quantile * std::sqrt(var);
   std::vector<double> x, y, sizes, ratios, lps;
   for (const auto& p : pts) {
     x.push_back(std::log(p.size_m));
@@ -389,9 +403,19 @@ Effect size_effect(const std::string& id, const std::vector<SizeSeries>& series,
   e.evidence.push_back({grain ? "plate_to_grain_diameter_ratios" : "box_to_plate_ratios", ratios});
   e.evidence.push_back({"ln_p_ref", lps});
   e.evidence.push_back({"ln_p_change_two_most_converged", change});
-  e.evidence.push_back({"measured_resolution_ln_p", resolution});
+  e.evidence.push_back({"measured_se_ln_p", se_meas});
+  e.evidence.push_back({"replicates_two_most_converged",
+                        std::vector<double>{static_cast<double>(pts[0].replicates), static_cast<double>(pts[1].replicates)}});
+  e.evidence.push_back({"simulated_se_ln_p_two_most_converged", std::vector<double>{pts[0].se_ln_p_ref, pts[1].se_ln_p_ref}});
+  e.evidence.push_back({"simulated_scatter",
+                        std::string(sim_known ? "known: replicate seeds of both soils"
+                                              : "unknown: one seed per soil, left out of the threshold (a change "
+                                                "may be seed scatter; run the series with seeds: [...])")});
+  e.evidence.push_back({"measured_resolution_ln_p", 1.96 * se_meas});
+  e.evidence.push_back({"threshold_ln_p", resolution});
+  e.evidence.push_back({"threshold_dof", dof});
   e.evidence.push_back({"rule", std::string("detected when the two ") + (grain ? "finest grain sizes" : "largest boxes") +
-                                    " differ at z_ref by more than 1.96 x measured sd / sqrt(trials)"});
+                                    " differ at z_ref by more than t(0.975, Welch dof) x sqrt(se_measured^2 + se_sim1^2 + se_sim2^2)"});
   e.parameters.push_back({grain ? "grain_size_exponent" : "box_size_exponent", reg.ok ? reg.c1 : std::numeric_limits<double>::quiet_NaN(), 0, 0, false});
   e.parameters.push_back({grain ? "plate_to_grain_ratio_finest" : "box_to_plate_ratio_largest", pts[0].ratio, 0, 0, false});
   e.parameters.push_back({"ln_p_change", change, 0, 0, false});

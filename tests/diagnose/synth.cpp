@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -177,6 +178,44 @@ void write_csv(const Synth& s, const std::string& path) {
     for (size_t i = 0; i < t.z_m.size(); ++i)
       out << t.id << ',' << t.plate_diameter_m << ',' << i << ',' << t.z_m[i] * 1e3 << ','
           << t.p_pa[i] * 1e-3 << '\n';
+}
+
+SizeDraw make_size_series(bool grain, double change, double sd_replicate, int replicates, double measured_sd,
+                          int trials, std::uint64_t seed) {
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + (grain ? 11u : 13u));
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  SizeDraw d;
+  d.series.label = grain ? "synthetic grain series" : "synthetic box series";
+  d.series.plate_diameter_m = 0.08;
+  d.series.contains_best_match = true;
+  // least converged first
+  const std::vector<double> sizes = grain ? std::vector<double>{0.01, 0.0075, 0.005} : std::vector<double>{0.2, 0.3, 0.4};
+  const std::vector<double> truth = {10.0 + change + 0.5, 10.0 + change, 10.0};
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    double sum = 0, sq = 0;
+    for (int r = 0; r < replicates; ++r) {
+      const double v = truth[i] + sd_replicate * gauss(rng);
+      sum += v;
+      sq += v * v;
+    }
+    fitting::diagnose::SizePoint p;
+    p.job = std::to_string(i + 1);
+    p.size_m = sizes[i];
+    p.ratio = grain ? 0.08 / (2 * sizes[i]) : sizes[i] / 0.08;
+    p.ln_p_ref = sum / replicates;
+    p.replicates = replicates;
+    p.se_ln_p_ref = replicates >= 2
+                        ? std::sqrt(std::max(0.0, (sq - sum * sum / replicates) / (replicates - 1)) / replicates)
+                        : std::numeric_limits<double>::quiet_NaN();
+    p.rmse_lnp = 0.1 * static_cast<double>(sizes.size() - i);
+    d.series.points.push_back(p);
+  }
+  d.ctx.z_ref_m = 0.01;
+  d.ctx.measured_sd_ln_p = measured_sd;
+  d.ctx.measured_trials = trials;
+  d.ctx.soils = static_cast<long>(sizes.size());
+  d.ctx.sizes_m = sizes;
+  return d;
 }
 
 }  // namespace soilsweep::diagnose_test

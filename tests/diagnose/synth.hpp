@@ -52,6 +52,20 @@ struct Synth {
 
 Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed);
 
+// A simulated size series for the database-side detectors (particle_scale: sphere radii 0.01, 0.0075,
+// 0.005 m at a 0.08 m plate; container_effect: box sides 0.2, 0.3, 0.4 m). The true ln p at z_ref of
+// the two most converged soils (finest grains / largest boxes) differs by `change` (0: converged; the
+// least converged soil then differs by 0.5, so the series is not flat); each soil is the mean of
+// `replicates` seeds whose ln p scatters by `sd_replicate` (the DEM's seed scatter), with its standard
+// error (NaN with one seed, as the database reports it). Returned with the context of a measurement
+// of `trials` trials scattering by `measured_sd` in ln p.
+struct SizeDraw {
+  fitting::diagnose::SizeSeries series;
+  fitting::diagnose::SizeContext ctx;
+};
+SizeDraw make_size_series(bool grain, double change, double sd_replicate, int replicates, double measured_sd,
+                          int trials, std::uint64_t seed);
+
 // Writes the data in the measured-CSV format of shared/data/README.md (sinkage_mm, pressure_kPa).
 void write_csv(const Synth& s, const std::string& path);
 

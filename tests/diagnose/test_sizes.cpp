@@ -58,6 +58,35 @@ TEST(SizeRule, QuietOnAConvergedSeriesAndNotEvaluableWithoutOne) {
   EXPECT_FALSE(n.detected);
 }
 
+// Over 20 seeds each (the 200-seed rates are diagnose_study's: 0.985-0.99 detected, 0.015-0.025
+// false positives): three seeds per simulated soil with a seed scatter of 0.1 in ln p, a measurement
+// of 16 trials scattering by 0.3. The rule is a 95 % test, so a converged series (no change) may be
+// reported in up to 5 % of draws: at most 2 of 20 here; a planted change of 0.4-0.8 in ln p between
+// the two most converged sizes must be found in at least 18. With one seed per soil the simulated
+// scatter is unknown and the evidence says so.
+TEST(SizeRule, RatesOverSeedsWithReplicateScatter) {
+  for (const bool grain : {true, false}) {
+    const std::string id = grain ? "particle_scale" : "container_effect";
+    SCOPED_TRACE(id);
+    int found = 0, false_pos = 0;
+    for (int s = 0; s < 20; ++s) {
+      const double change = 0.4 + 0.4 * (s % 5) / 4.0;
+      const auto planted = make_size_series(grain, s % 2 ? change : -change, 0.1, 3, 0.3, 16, 500 + s);
+      found += dg::size_effect(id, {planted.series}, planted.ctx).detected;
+      const auto quiet = make_size_series(grain, 0.0, 0.1, 3, 0.3, 16, 700 + s);
+      false_pos += dg::size_effect(id, {quiet.series}, quiet.ctx).detected;
+    }
+    EXPECT_GE(found, 18);
+    EXPECT_LE(false_pos, 2);
+  }
+  const auto one = make_size_series(true, 0.0, 0.1, 1, 0.3, 16, 1);
+  const dg::Effect e = dg::size_effect("particle_scale", {one.series}, one.ctx);
+  bool unknown = false;
+  for (const auto& ev : e.evidence)
+    if (ev.key == "simulated_scatter") unknown = std::get<std::string>(ev.value).rfind("unknown", 0) == 0;
+  EXPECT_TRUE(unknown);
+}
+
 // ---- through the command, on a real database ----------------------------------------------------
 
 struct Soil {

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <utility>
+#include <vector>
 
 #include "synth.hpp"
 
@@ -44,6 +46,36 @@ TEST(DiagnoseStudy, RatesOverSeeds) {
       }
     }
     std::printf("\n");
+  }
+}
+
+// The database-side size detectors: detection rate (planted change of 0.4-0.8 in ln p between the
+// two most converged sizes) and false-positive rate (converged series), by the simulation's seed
+// scatter and replicate count; the measurement has 16 trials scattering by 0.3 in ln p.
+TEST(DiagnoseStudy, SizeRatesOverSeeds) {
+  const int N = seeds();
+  std::printf("[study] size detectors, %d draws per cell: detection rate (planted) / false-positive rate (converged)\n", N);
+  std::printf("[study] %-18s %-26s %10s %10s\n", "effect", "simulation", "planted", "converged");
+  for (const bool grain : {true, false}) {
+    const std::string id = grain ? "particle_scale" : "container_effect";
+    for (const auto& [sd, reps] : std::vector<std::pair<double, int>>{{0.1, 3}, {0.3, 3}, {0.1, 1}, {0.3, 1}}) {
+      int found = 0, fp = 0;
+      for (int s = 0; s < N; ++s) {
+        const double change = 0.4 + 0.4 * (s % 41) / 40.0;
+        const auto a = make_size_series(grain, s % 2 ? change : -change, sd, reps, 0.3, 16, 100000 + s);
+        found += dg::size_effect(id, {a.series}, a.ctx).detected;
+        const auto b = make_size_series(grain, 0.0, sd, reps, 0.3, 16, 300000 + s);
+        fp += dg::size_effect(id, {b.series}, b.ctx).detected;
+      }
+      char what[64];
+      std::snprintf(what, sizeof what, "seed sd %.1f, %d seed%s", sd, reps, reps > 1 ? "s" : "");
+      std::printf("[study] %-18s %-26s %10.3f %10.3f\n", id.c_str(), what, static_cast<double>(found) / N,
+                  static_cast<double>(fp) / N);
+      if (reps > 1 && sd <= 0.1) {
+        EXPECT_GE(static_cast<double>(found) / N, 0.95);
+        EXPECT_LE(static_cast<double>(fp) / N, 0.05);
+      }
+    }
   }
 }
 

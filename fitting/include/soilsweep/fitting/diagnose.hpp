@@ -173,6 +173,10 @@ struct SizePoint {
   double ratio = 0;     // plate diameter / grain diameter, or box side / plate diameter
   double ln_p_ref = 0;  // simulated ln p at z_ref (p in Pa)
   double rmse_lnp = std::numeric_limits<double>::quiet_NaN();  // against the measured target
+  // The simulation's own scatter: standard error of the replicate-mean ln p at z_ref (sd over the
+  // soil's seeds / sqrt(seeds)); NaN with one seed.
+  double se_ln_p_ref = std::numeric_limits<double>::quiet_NaN();
+  int replicates = 1;
 };
 struct SizeSeries {
   std::string label;               // what the series' soils share, for people
@@ -190,7 +194,9 @@ struct SizeContext {
 // particle_scale (id "particle_scale", series over sphere radius) or container_effect (series over
 // box side). Rule (docs/diagnosis.md): of the chosen series (the one holding the best match, else
 // the longest), the two most converged soils (finest grains / largest boxes) must agree at z_ref
-// within the measurement's 95% resolution, 1.96 x sd / sqrt(trials); detected when they do not.
+// within 1.96 x sqrt(se_meas^2 + se_1^2 + se_2^2): the measurement's standard error sd / sqrt(trials)
+// and the two soils' replicate standard errors; detected when they do not. Without replicates (one
+// seed per soil) the simulated terms are unknown and left out, which the evidence says.
 Effect size_effect(const std::string& id, const std::vector<SizeSeries>& series, const SizeContext& ctx);
 
 }  // namespace soilsweep::fitting::diagnose
