@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <optional>
 #include <set>
 #include <variant>
@@ -345,10 +346,17 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     exts.push_back({"container_effect", fmt("larger box: %.3g m square (1.5 x the largest simulated)", 1.5 * largest), s, {}});
     convergence.push_back({"container_effect", at});
   }
-  if (d.effect("plate_size_effect").detected)
-    gain.notes.push_back("plate_size_effect: extension = the base soil at plate diameters x0.5 and x2 (ratio >= 2) "
-                         "and the Reece form; not run here (compares simulated plates, not the measurement)");
-  if (exts.empty()) {
+  // plate_size_effect: the base soil at every measured plate diameter, and at 0.5 x the smallest and
+  // 2 x the largest when the measured plates are fewer than three or span a ratio below 2.
+  std::vector<double> size_plates;
+  if (d.effect("plate_size_effect").detected) {
+    size_plates.assign(plates.begin(), plates.end());
+    if (size_plates.size() < 3 || size_plates.back() / size_plates.front() < 2) {
+      size_plates.insert(size_plates.begin(), 0.5 * size_plates.front());
+      size_plates.push_back(2 * size_plates.back());
+    }
+  }
+  if (exts.empty() && size_plates.empty()) {
     gain.reason = "no detected effect has a simulation extension";
     return;
   }
@@ -359,7 +367,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
   // Held-out plate: the simulated diameter closest to it; the base soil there (same spec but the
   // plate: from the database, else run or submitted like an extension).
   double held_d = 0;
-  if (held) {
+  if (held && !exts.empty()) {
     for (const auto& s : soils)
       if (held_d == 0 || std::abs(std::log(s.diameter_m / held->diameter_m)) < std::abs(std::log(held_d / held->diameter_m)))
         held_d = s.diameter_m;
@@ -453,6 +461,86 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       gain.notes.push_back(buf);
     }
     gain.rows.push_back(row);
+  }
+  if (!size_plates.empty()) {
+    const dg::Effect& eff = d.effect("plate_size_effect");
+    double z_ref = kNaN;
+    for (const auto& ev : eff.evidence)
+      if (ev.key == "z_ref_m" && std::holds_alternative<double>(ev.value)) z_ref = std::get<double>(ev.value);
+    const std::string want = soil_key(base, true, false, false);
+    std::vector<double> lnd, lnp;
+    std::map<double, Curve> at_plate;
+    std::string first_job, list;
+    int reps = 1;
+    bool done = true;
+    for (const double dp : size_plates) {
+      Curve c;
+      double k = 0, n = 0;
+      bool have = false;
+      for (const auto& so : soils)
+        if (so.has_spec && std::abs(so.diameter_m - dp) < 1e-9 && soil_key(so.spec, true, false, false) == want) {
+          c = so.curve, k = so.k, n = so.n, have = true;
+          if (first_job.empty()) first_job = std::to_string(so.job);
+          reps = static_cast<int>(so.replicates.size());
+        }
+      if (!have) {
+        v1::SimSpec b = base;
+        b.mutable_bevameter()->set_diameter_m(dp);
+        const Obtained o = run.obtain(b, seeds, "plate_size_effect", fmt("base soil at plate %.3g m", dp));
+        if (!o.ok) { done = false; continue; }
+        c = make_curve(o.z, o.p), k = o.k, n = o.n;
+        if (first_job.empty()) first_job = o.job;
+        reps = o.replicates;
+      }
+      at_plate[dp] = c;
+      const double v = c.ln_p(z_ref);
+      lnd.push_back(std::log(dp));
+      lnp.push_back(std::isfinite(v) ? v : std::log(k) + n * std::log(z_ref));
+      list += (list.empty() ? "" : ", ") + fmt("%.3g", dp);
+    }
+    if (!done) {
+      all = false;
+    } else if (std::isfinite(z_ref)) {
+      // Before: the base soil's one simulated plate stands for every measured plate; after: each
+      // measured plate against the simulation at its own diameter. RMS over the measured plates.
+      double sb = 0, sa = 0;
+      int nb = 0, na = 0;
+      for (const double dm : plates) {
+        const Target tm = measured_target(d, dm);
+        const double b = rmse_lnp(tm, base_soil->curve, tm.lo, tm.hi), a = rmse_lnp(tm, at_plate[dm], tm.lo, tm.hi);
+        if (std::isfinite(b)) { sb += b * b; ++nb; }
+        if (std::isfinite(a)) { sa += a * a; ++na; }
+      }
+      double mx = 0, my = 0;
+      for (size_t i = 0; i < lnd.size(); ++i) { mx += lnd[i]; my += lnp[i]; }
+      mx /= static_cast<double>(lnd.size());
+      my /= static_cast<double>(lnd.size());
+      double sxy = 0, sxx = 0;
+      for (size_t i = 0; i < lnd.size(); ++i) { sxy += (lnd[i] - mx) * (lnp[i] - my); sxx += (lnd[i] - mx) * (lnd[i] - mx); }
+      const double sim_beta = sxx > 0 ? sxy / sxx : kNaN;
+      const dg::Estimate* mb = find_param(eff, "size_exponent");
+      dg::GainRow row;
+      row.effect = "plate_size_effect";
+      row.extension = "the base soil simulated at plates " + list + " m (RMSE ln p over all measured plates: before, the " +
+                      fmt("%.3g m plate for every one; after, each at its own diameter)", base_soil->diameter_m);
+      row.spec_name = base.name();
+      row.job = first_job;
+      row.replicates = reps;
+      row.rmse_lnp_before = nb ? std::sqrt(sb / nb) : kNaN;
+      row.rmse_lnp_after = na ? std::sqrt(sa / na) : kNaN;
+      row.eq6_before = row.eq6_after = kNaN;
+      gain.rows.push_back(row);
+      char buf[400];
+      std::snprintf(buf, sizeof buf,
+                    "plate_size_effect: simulated size exponent d ln p / d ln D = %.3g at z_ref %.3g mm over plates %s m; "
+                    "measured %.3g [%.3g, %.3g]: %s",
+                    sim_beta, z_ref * 1e3, list.c_str(), mb ? mb->value : kNaN, mb ? mb->lo : kNaN, mb ? mb->hi : kNaN,
+                    !mb || !std::isfinite(sim_beta) ? "not compared"
+                    : sim_beta >= mb->lo && sim_beta <= mb->hi
+                        ? "the simulated soil reproduces the measured size effect"
+                        : "the simulated soil does not reproduce the measured size effect (calibrate on several plates)");
+      gain.notes.push_back(buf);
+    }
   }
   gain.evaluated = !gain.rows.empty();
   if (!all) gain.reason = mode == "submit" ? "partly evaluated: submitted runs are not done yet" : "partly evaluated: a run failed";

@@ -238,5 +238,39 @@ TEST_F(SizeCli, SizeTrendsAreExtendedByTheNextConvergenceStep) {
   std::fprintf(stderr, "[sizes] %s\n", j.substr(j.find("\"notes\"")).c_str());
 }
 
+// --extend local on a measured plate-size effect (the seeded Reece-type size effect on plates 0.04,
+// 0.08, 0.16 m): the database holds one synthetic soil at 0.08 m, so the base soil is run through
+// the DEM at the two other measured plates. Checked: the row (RMSE over all measured plates,
+// finite), the stored runs at 0.04 and 0.16 m, and the note comparing the simulated size exponent
+// with the measured one.
+TEST(SizeCliPlates, PlateSizeEffectRunsTheBaseSoilAtEveryMeasuredPlate) {
+  TempDir dir{"diag-plates"};
+  SynthOptions o;
+  o.plant = Plant::plate_size_effect;
+  const Synth syn = make_synthetic(o, 3);
+  const std::string csv = dir / "measured.csv";
+  write_csv(syn, csv);
+  const std::string db = dir / "plates.db";
+  write_db(db, {{0.01, 0.2, 1.0}}, syn);
+  const Ran r = test::run_soilsweep({"diagnose", csv, "--db", db, "--json", "--extend", "local"}, dir.path().string(), 300);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string& j = r.out;
+  ASSERT_NE(effect_block(j, "plate_size_effect").find("\"detected\": true"), std::string::npos) << j;
+  const auto at = j.find("{\"effect\": \"plate_size_effect\"");
+  ASSERT_NE(at, std::string::npos) << j;
+  const std::string row = j.substr(at, j.find('}', at) - at + 1);
+  EXPECT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_before\": [0-9]"))) << row;
+  EXPECT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_after\": [0-9]"))) << row;
+  EXPECT_NE(j.find("plate_size_effect: simulated size exponent"), std::string::npos) << j;
+  auto d = db::Database::open(db);
+  for (const double dp : {0.04, 0.16}) {
+    bool found = false;
+    for (const auto& v : db::query_results(d))
+      if (std::abs(v.diameter_m - dp) < 1e-9) found = true;
+    EXPECT_TRUE(found) << "no stored run at plate " << dp;
+  }
+  std::fprintf(stderr, "[plates] %s\n[plates] %s\n", row.c_str(), j.substr(j.find("\"notes\"")).c_str());
+}
+
 }  // namespace
 }  // namespace soilsweep::diagnose_test
