@@ -51,6 +51,9 @@ struct Obtained {
   int replicates = 1;
   std::vector<double> z, p;
   double k = 0, n = 0;
+  // Each replicate's trace as recorded (unload-reload branches included; z, p above are the
+  // loading curve's replicate mean).
+  std::vector<std::pair<std::vector<double>, std::vector<double>>> raw;
 };
 
 // Runs or submits specs and stores local runs in the database, reusing stored results.
@@ -77,6 +80,7 @@ class Runner {
       const Obtained r = obtain_one(s, effect, what + ", seed " + std::to_string(seed));
       if (!r.ok) { o.ok = false; continue; }  // run (or submit) the others all the same
       if (o.job.empty()) o.job = r.job;
+      o.raw.insert(o.raw.end(), r.raw.begin(), r.raw.end());
       zs.push_back(r.z);
       ps.push_back(r.p);
       lk += std::log(r.k);
@@ -155,6 +159,7 @@ class Runner {
     o.ok = true;
     o.job = std::to_string(job->id);
     for (const auto& tp : out.result.trace()) { o.z.push_back(tp.sinkage_m()); o.p.push_back(tp.pressure_pa()); }
+    o.raw.push_back({o.z, o.p});
     o.k = out.result.fit().k_si();
     o.n = out.result.fit().n();
     return o;
@@ -165,6 +170,7 @@ class Runner {
     o.ok = true;
     o.job = std::to_string(job.id);
     for (const auto& c : db::curve(dbh_, job.id)) { o.z.push_back(c.sinkage_m); o.p.push_back(c.pressure_pa); }
+    o.raw.push_back({o.z, o.p});
     if (const auto r = db::stored_result(dbh_, job.id)) { o.k = r->fit().k_si(); o.n = r->fit().n(); }
     gain_.notes.push_back(what + ": result of job " + o.job + " reused from the database");
     return o;
@@ -299,6 +305,58 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     char buf[160];
     std::snprintf(buf, sizeof buf, "graded bed: 3 layers, pre-compression %.3g..0 m with height", P);
     exts.push_back({"depth_gradient", buf, s, {}});
+  }
+  // unload_reload: the base soil with unload-reload cycles at the measured unload depths (clusters
+  // of the matched plate's branch depths, those inside the base soil's simulated stroke) down to the
+  // measured unload fraction (median of p_bottom / p_u); the simulated branches give k0 and Au.
+  if (d.effect("unload_reload").detected) {
+    std::vector<double> zu, frac;
+    for (int pass = 0; pass < 2 && zu.empty(); ++pass)
+      for (const auto& tr : d.trials) {
+        if (pass == 0 && std::abs(tr.plate_diameter_m - t.diameter_m) > 5e-5) continue;
+        for (const auto& b : tr.unloads)
+          if (b.ok && b.p_u > 0 && b.bottom < tr.p_pa.size()) {
+            zu.push_back(b.z_u);
+            frac.push_back(std::clamp(tr.p_pa[b.bottom] / b.p_u, 0.0, 0.9));
+          }
+      }
+    std::sort(zu.begin(), zu.end());
+    std::sort(frac.begin(), frac.end());
+    std::vector<double> depths;
+    for (size_t i = 0; i < zu.size();) {  // a cluster: depths within 25 % of its shallowest
+      size_t j = i;
+      double sum = 0;
+      while (j < zu.size() && zu[j] <= 1.25 * zu[i]) sum += zu[j++];
+      depths.push_back(sum / static_cast<double>(j - i));
+      i = j;
+    }
+    const double stroke = base_soil->curve.z.empty() ? 0 : base_soil->curve.z.back();
+    std::string list;
+    v1::SimSpec s = base;
+    s.set_name(base.name() + "-unload");
+    s.mutable_bevameter()->clear_unload_at_sinkage_m();
+    for (double z : depths)
+      if (z < 0.95 * stroke) {
+        s.mutable_bevameter()->add_unload_at_sinkage_m(z);
+        list += (list.empty() ? "" : ", ") + fmt("%.3g", z * 1e3);
+      }
+    const double f = frac.empty() ? 0.0 : frac[frac.size() / 2];
+    s.mutable_bevameter()->set_unload_fraction(f);
+    // Each cycle travels up and down again: up to ~0.3 z_u each way at these fractions (the `tiny`
+    // bed rebounds 4 mm from 13 mm at 0.1), so the penetration time grows to keep the stroke; and the
+    // trace gets >= ~10 points over a rebound of 0.2 z_u of the shallowest cycle.
+    const double speed = std::max(s.bevameter().speed_m_s(), 1e-9);
+    double extra = 0, zmin = std::numeric_limits<double>::infinity();
+    for (double z : s.bevameter().unload_at_sinkage_m()) { extra += 2 * 0.3 * z; zmin = std::min(zmin, z); }
+    s.mutable_bevameter()->set_duration_s(s.bevameter().duration_s() + extra / speed);
+    if (std::isfinite(zmin))
+      s.mutable_bevameter()->set_save_interval_s(std::min(s.bevameter().save_interval_s(), 0.02 * zmin / speed));
+    if (s.bevameter().unload_at_sinkage_m_size() >= 2)
+      exts.push_back({"unload_reload", "unload-reload cycles at " + list + fmt(" mm of sinkage, down to %.2g of the force", f),
+                      s, {}});
+    else
+      gain.notes.push_back("unload_reload: fewer than two measured unload depths lie inside the simulated stroke (" +
+                           fmt("%.3g mm): no extension", stroke * 1e3));
   }
   // particle_scale: the two finest simulated grain sizes still disagree, so the next step of the
   // convergence study: the base soil with grains 2/3 of the finest simulated (every size of the
@@ -438,6 +496,30 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       row.heldout_diameter_m = held->diameter_m;
       if (held_before) row.heldout_before = rmse_lnp(*held, *held_before, held->lo, held->hi);
       if (oh->ok) row.heldout_after = rmse_lnp(*held, make_curve(oh->z, oh->p), held->lo, held->hi);
+    }
+    if (e.effect == "unload_reload") {
+      // Wong's k0 and Au of the simulated branches (every replicate a trial) against the measured.
+      std::vector<dg::Trial> sim;
+      for (size_t i = 0; i < o.raw.size(); ++i)
+        sim.push_back({"extension replicate " + std::to_string(i + 1), e.spec.bevameter().diameter_m(), o.raw[i].first,
+                       o.raw[i].second});
+      const dg::Effect se = dg::diagnose_measured(sim).effect("unload_reload");
+      const dg::Effect& me = d.effect("unload_reload");
+      const dg::Estimate *sk = find_param(se, "k0_kN_per_m3"), *sa = find_param(se, "Au_kN_per_m4");
+      const dg::Estimate *mk = find_param(me, "k0_kN_per_m3"), *ma = find_param(me, "Au_kN_per_m4");
+      char buf[400];
+      if (se.detected && sk && sa && mk && ma)
+        std::snprintf(buf, sizeof buf,
+                      "unload_reload: simulated k0 %.4g kN/m^3, Au %.4g kN/m^4 (%zu replicate trace(s)); measured k0 %.4g "
+                      "[%.4g, %.4g], Au %.4g [%.4g, %.4g]: the simulated unloading is %s (calibrate the EEPA "
+                      "plasticity ratio / unloading stiffness on k0 and Au)",
+                      sk->value, sa->value, o.raw.size(), mk->value, mk->lo, mk->hi, ma->value, ma->lo, ma->hi,
+                      sk->value >= mk->lo && sk->value <= mk->hi ? "as stiff as measured (k0 inside its interval)"
+                      : sk->value > mk->hi                       ? "stiffer than measured"
+                                                                 : "softer than measured");
+      else
+        std::snprintf(buf, sizeof buf, "unload_reload: the simulated traces show no two unload branches with a slope");
+      gain.notes.push_back(buf);
     }
     for (const auto& [id, prev] : convergence) {
       if (id != e.effect || !prev) continue;
