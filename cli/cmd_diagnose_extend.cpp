@@ -456,6 +456,15 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
       for (const auto& [what, spec] : e.candidates) {
         Obtained c = run.obtain(spec, seeds, e.effect, what);
         const double err = c.ok ? rmse_lnp(t, make_curve(c.z, c.p), t.lo, t.hi) : kNaN;
+        if (c.ok && !std::isfinite(err)) {
+          const Curve cc = make_curve(c.z, c.p);
+          const std::string range = fmt("the measured range is %.3g", t.lo * 1e3) + fmt("..%.3g mm", t.hi * 1e3);
+          gain.notes.push_back(e.effect + " (" + what + "): " +
+                               (cc.z.size() < 2 ? "its replicates share no sinkage range (" + range + ")"
+                                                : fmt("its curve (%.3g", cc.z.front() * 1e3) + fmt("..%.3g mm", cc.z.back() * 1e3) +
+                                                      (c.replicates > 1 ? ", the range all replicates cover" : "") +
+                                                      ") does not overlap enough of it (" + range + ")"));
+        }
         char buf[64];
         std::snprintf(buf, sizeof buf, "%s%.3g", tried.empty() ? "" : " / ", err);
         tried += buf;
