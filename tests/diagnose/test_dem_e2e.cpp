@@ -19,6 +19,7 @@
 #include "soilsweep/spec/spec.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
+#include "db_helpers.hpp"
 #include "synth.hpp"
 
 namespace soilsweep::diagnose_test {
@@ -165,13 +166,6 @@ double number_after(const std::string& s, const std::string& key) {
   return m[1] == "null" ? std::nan("") : std::stod(m[1]);
 }
 
-// The gain row of one effect in the JSON.
-std::string gain_row(const std::string& json, const std::string& effect) {
-  const auto at = json.find("{\"effect\": \"" + effect + "\"");
-  if (at == std::string::npos) return "";
-  return json.substr(at, json.find('}', at) - at + 1);
-}
-
 std::vector<std::string> diagnose_args(const std::string& db, const std::string& extend) {
   std::vector<std::string> a = {"diagnose"};
   for (const auto& f : g_world->measured) a.push_back(f);
@@ -197,18 +191,15 @@ void check_layered_candidate(const std::string& row, const std::string& db_path)
   for (double v : tried)
     if (std::isfinite(v)) best = std::min(best, v);
   EXPECT_NEAR(after, best, 0.005 * best + 1e-9) << row;
-  std::smatch jm;
-  ASSERT_TRUE(std::regex_search(row, jm, std::regex("\"job\": \"([0-9]+)\""))) << row;
-  auto d = db::Database::open(db_path);
-  const auto jr = db::find_job(d, static_cast<std::int64_t>(std::stoll(jm[1])));
-  ASSERT_TRUE(jr.has_value()) << row;
-  v1::SimSpec ext_spec;
-  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(jr->spec_text, &ext_spec)) << jr->spec_text;
-  ASSERT_EQ(ext_spec.bed().layers_size(), 2) << jr->spec_text;
+  std::string spec_text;
+  const auto spec = stored_spec(db_path, row, &spec_text);
+  ASSERT_TRUE(spec.has_value()) << row;
+  const v1::SimSpec& ext_spec = *spec;
+  ASSERT_EQ(ext_spec.bed().layers_size(), 2) << spec_text;
   for (const auto& l : ext_spec.bed().layers()) {
-    EXPECT_TRUE(l.has_material()) << jr->spec_text;
-    EXPECT_GT(l.particle().sphere_radius_m(), 0) << jr->spec_text;
-    EXPECT_GT(l.thickness_m(), 0) << jr->spec_text;
+    EXPECT_TRUE(l.has_material()) << spec_text;
+    EXPECT_GT(l.particle().sphere_radius_m(), 0) << spec_text;
+    EXPECT_GT(l.thickness_m(), 0) << spec_text;
   }
 }
 

@@ -16,6 +16,7 @@
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/spec/spec.hpp"
+#include "db_helpers.hpp"
 #include "synth.hpp"
 
 namespace soilsweep::diagnose_test {
@@ -209,33 +210,51 @@ TEST_F(SizeCli, SizeTrendsAreExtendedByTheNextConvergenceStep) {
   const std::string& j = r.out;
   ASSERT_NE(effect_block(j, "particle_scale").find("\"detected\": true"), std::string::npos) << j;
   ASSERT_NE(effect_block(j, "container_effect").find("\"detected\": true"), std::string::npos) << j;
-  auto d = db::Database::open(db);
   for (const char* id : {"particle_scale", "container_effect"}) {
     SCOPED_TRACE(id);
-    const auto at = j.find(std::string("{\"effect\": \"") + id + "\"");
-    ASSERT_NE(at, std::string::npos) << j;
-    const std::string row = j.substr(at, j.find('}', at) - at + 1);
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(row, m, std::regex("\"job\": \"([0-9]+)\""))) << row;
+    const std::string row = gain_row(j, id);
+    ASSERT_FALSE(row.empty()) << j;
     ASSERT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_after\": [0-9]"))) << row;
-    const auto job = db::find_job(d, static_cast<std::int64_t>(std::stoll(m[1])));
-    ASSERT_TRUE(job.has_value()) << row;
-    EXPECT_EQ(job->state, db::JobState::Done) << row;
-    v1::SimSpec sp;
-    ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(job->spec_text, &sp)) << job->spec_text;
+    std::string text;
+    const auto spec = stored_spec(db, row, &text);
+    ASSERT_TRUE(spec.has_value()) << row;
+    const v1::SimSpec& sp = *spec;
+    const std::string& spec_text = text;
     if (std::string(id) == "particle_scale") {
-      EXPECT_NEAR(sp.particle().sphere_radius_m(), 0.01, 1e-12) << job->spec_text;
-      EXPECT_NEAR(sp.particle().sphere_spacing_m(), 0.01, 1e-12) << job->spec_text;
-      EXPECT_NEAR(sp.bed().box_length_x_m(), 0.2, 1e-12) << job->spec_text;
+      EXPECT_NEAR(sp.particle().sphere_radius_m(), 0.01, 1e-12) << spec_text;
+      EXPECT_NEAR(sp.particle().sphere_spacing_m(), 0.01, 1e-12) << spec_text;
+      EXPECT_NEAR(sp.bed().box_length_x_m(), 0.2, 1e-12) << spec_text;
     } else {
-      EXPECT_NEAR(sp.particle().sphere_radius_m(), 0.015, 1e-12) << job->spec_text;
-      EXPECT_NEAR(sp.bed().box_length_x_m(), 0.3, 1e-12) << job->spec_text;
-      EXPECT_NEAR(sp.bed().box_length_y_m(), 0.3, 1e-12) << job->spec_text;
+      EXPECT_NEAR(sp.particle().sphere_radius_m(), 0.015, 1e-12) << spec_text;
+      EXPECT_NEAR(sp.bed().box_length_x_m(), 0.3, 1e-12) << spec_text;
+      EXPECT_NEAR(sp.bed().box_length_y_m(), 0.3, 1e-12) << spec_text;
     }
     EXPECT_NE(j.find(std::string(id) + " convergence: ln p at z_ref"), std::string::npos) << j;
     std::fprintf(stderr, "[sizes] %s\n", row.c_str());
   }
   std::fprintf(stderr, "[sizes] %s\n", j.substr(j.find("\"notes\"")).c_str());
+}
+
+// `soilsweep diagnose` with `--extend local` on a seeded synthetic data set with `plant`, against a
+// database of one synthetic soil (r 0.01 m, box 0.2 m); returns the JSON and the effect's gain row.
+struct Extended {
+  std::string json, row, db;
+};
+Extended extend_planted(const TempDir& dir, Plant plant, std::uint64_t seed) {
+  Extended e;
+  SynthOptions o;
+  o.plant = plant;
+  const Synth syn = make_synthetic(o, seed);
+  const std::string csv = dir / "measured.csv";
+  write_csv(syn, csv);
+  e.db = dir / "soils.db";
+  write_db(e.db, {{0.01, 0.2, 1.0}}, syn);
+  const Ran r = test::run_soilsweep({"diagnose", csv, "--db", e.db, "--json", "--extend", "local"}, dir.path().string(), 300);
+  EXPECT_EQ(r.status, 0) << r.err;
+  e.json = r.out;
+  EXPECT_NE(effect_block(e.json, plant_name(plant)).find("\"detected\": true"), std::string::npos) << e.json;
+  e.row = gain_row(e.json, plant_name(plant));
+  return e;
 }
 
 // --extend local on a measured plate-size effect (the seeded Reece-type size effect on plates 0.04,
@@ -245,20 +264,9 @@ TEST_F(SizeCli, SizeTrendsAreExtendedByTheNextConvergenceStep) {
 // with the measured one.
 TEST(SizeCliPlates, PlateSizeEffectRunsTheBaseSoilAtEveryMeasuredPlate) {
   TempDir dir{"diag-plates"};
-  SynthOptions o;
-  o.plant = Plant::plate_size_effect;
-  const Synth syn = make_synthetic(o, 3);
-  const std::string csv = dir / "measured.csv";
-  write_csv(syn, csv);
-  const std::string db = dir / "plates.db";
-  write_db(db, {{0.01, 0.2, 1.0}}, syn);
-  const Ran r = test::run_soilsweep({"diagnose", csv, "--db", db, "--json", "--extend", "local"}, dir.path().string(), 300);
-  ASSERT_EQ(r.status, 0) << r.err;
-  const std::string& j = r.out;
-  ASSERT_NE(effect_block(j, "plate_size_effect").find("\"detected\": true"), std::string::npos) << j;
-  const auto at = j.find("{\"effect\": \"plate_size_effect\"");
-  ASSERT_NE(at, std::string::npos) << j;
-  const std::string row = j.substr(at, j.find('}', at) - at + 1);
+  const Extended x = extend_planted(dir, Plant::plate_size_effect, 3);
+  const std::string &j = x.json, &row = x.row, &db = x.db;
+  ASSERT_FALSE(row.empty()) << j;
   EXPECT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_before\": [0-9]"))) << row;
   EXPECT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_after\": [0-9]"))) << row;
   EXPECT_NE(j.find("plate_size_effect: simulated size exponent"), std::string::npos) << j;
@@ -279,31 +287,17 @@ TEST(SizeCliPlates, PlateSizeEffectRunsTheBaseSoilAtEveryMeasuredPlate) {
 // row, and the note (mechanics: the database soil is synthetic, so the comparison is not physics).
 TEST(SizeCliPlates, UnloadReloadRunsTheMeasuredCyclesThroughTheDem) {
   TempDir dir{"diag-unload"};
-  SynthOptions o;
-  o.plant = Plant::unload_reload;
-  const Synth syn = make_synthetic(o, 4);
-  const std::string csv = dir / "measured.csv";
-  write_csv(syn, csv);
-  const std::string db = dir / "unload.db";
-  write_db(db, {{0.01, 0.2, 1.0}}, syn);
-  const Ran r = test::run_soilsweep({"diagnose", csv, "--db", db, "--json", "--extend", "local"}, dir.path().string(), 300);
-  ASSERT_EQ(r.status, 0) << r.err;
-  const std::string& j = r.out;
-  ASSERT_NE(effect_block(j, "unload_reload").find("\"detected\": true"), std::string::npos) << j;
-  const auto at = j.find("{\"effect\": \"unload_reload\"");
-  ASSERT_NE(at, std::string::npos) << j;
-  const std::string row = j.substr(at, j.find('}', at) - at + 1);
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(row, m, std::regex("\"job\": \"([0-9]+)\""))) << row;
-  auto d = db::Database::open(db);
-  const auto job = db::find_job(d, static_cast<std::int64_t>(std::stoll(m[1])));
-  ASSERT_TRUE(job.has_value()) << row;
-  v1::SimSpec sp;
-  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(job->spec_text, &sp)) << job->spec_text;
-  ASSERT_GE(sp.bevameter().unload_at_sinkage_m_size(), 2) << job->spec_text;
+  const Extended x = extend_planted(dir, Plant::unload_reload, 4);
+  const std::string &j = x.json, &row = x.row;
+  ASSERT_FALSE(row.empty()) << j;
+  std::string spec_text;
+  const auto spec = stored_spec(x.db, row, &spec_text);
+  ASSERT_TRUE(spec.has_value()) << row;
+  const v1::SimSpec& sp = *spec;
+  ASSERT_GE(sp.bevameter().unload_at_sinkage_m_size(), 2) << spec_text;
   for (const double z : sp.bevameter().unload_at_sinkage_m()) {
-    EXPECT_GT(z, 0.0) << job->spec_text;
-    EXPECT_LT(z, 0.04) << job->spec_text;
+    EXPECT_GT(z, 0.0) << spec_text;
+    EXPECT_LT(z, 0.04) << spec_text;
   }
   EXPECT_NE(j.find("unload_reload: simulated k0"), std::string::npos) << j;
   std::fprintf(stderr, "[unload] %s\n[unload] %s\n", row.c_str(), j.substr(j.find("\"notes\"")).c_str());
