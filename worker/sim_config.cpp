@@ -76,6 +76,7 @@ dem::Config to_dem_config(const v1::SimSpec& s) {
   c.bed.fill_height_m = b.fill_height_m();
   c.bed.settle_max_time_s = b.settle_max_time_s();
   c.bed.settle_ke_per_particle_j = b.settle_ke_per_particle_j();
+  c.bed.settle_after_compression = b.settle_after_compression();
   c.bed.particle_count = b.particle_count();
   c.bed.porosity_region_fraction = or_default(b.porosity_region_fraction(), 0.5);
   c.bed.porosity_samples = b.porosity_samples() > 0 ? b.porosity_samples() : 200000;

@@ -264,6 +264,11 @@ struct Runner {
     w.geometry(comp_g).velocity = {};
     w.geometry(comp_g).active = false;
     w.geometry_changed();
+    // The released bed springs back: right after withdrawal its mean KE is tens of times the settle
+    // threshold and its top grains fly up to ~3 cm (0.04 m pre-compression of the `tiny` bed),
+    // falling back over ~0.15 s; going on at once starts the plate above grains in flight
+    // (docs/reproduction-findings.md 6). Opt-in (bed.settle_after_compression).
+    if (cfg.bed.settle_after_compression) settle(depth, cfg.bed.settle_max_time_s);
   }
 };
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -197,6 +198,32 @@ TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {
   b.mutable_numerics()->set_threads(0);
   EXPECT_NE(k(b, 1).settled, k(b, 2).settled);
   EXPECT_EQ(k(b, 1).settled, k(a).settled);  // tiny says threads: 1
+}
+
+// The rebound after pre-compression (docs/reproduction-findings.md 6): the `tiny` bed, cohesionless,
+// pre-compressed 0.04 m, seed 2. Without settling the released bed, the plate starts above grains in
+// flight and travels far more than its 5 mm start gap before it first meets the bed (24 mm measured);
+// with bed.settle_after_compression it meets the bed within the start gap plus one sphere radius.
+TEST(Precompression, SettlingTheReleasedBedKeepsThePlateStartWithinTheStartGap) {
+  auto travel_to_contact = [](bool settle) {
+    v1::SimSpec s = tiny(0.04, 0.08);
+    s.mutable_material()->mutable_eepa()->set_pull_off_force_n(0);
+    s.mutable_bevameter()->set_save_interval_s(0.0025);
+    s.mutable_numerics()->set_rayleigh_fraction(0.06);
+    s.mutable_numerics()->set_seed(2);
+    s.mutable_bed()->set_settle_after_compression(settle);
+    const Result r = run(s, nullptr);
+    EXPECT_FALSE(r.trace.empty());
+    for (const auto& t : r.trace)
+      if (t.force_n > 0) return r.trace.front().plate_z_m - t.plate_z_m;
+    return std::numeric_limits<double>::infinity();
+  };
+  const double gap = 0.005, radius = 0.01;
+  const double at_once = travel_to_contact(false), settled = travel_to_contact(true);
+  EXPECT_GT(at_once, gap + radius) << "the released bed no longer rebounds at this seed: pick another";
+  EXPECT_LT(settled, gap + radius);
+  std::printf("[precompression] plate travel before first contact: %.1f mm at once, %.1f mm settled\n",
+              at_once * 1e3, settled * 1e3);
 }
 
 }  // namespace

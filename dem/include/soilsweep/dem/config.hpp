@@ -96,6 +96,7 @@ struct Bed {
   double fill_height_m = 1.2;             // insertion region height; raised (with a log line) when too small
   double settle_max_time_s = 1.0;         // settle stage time limit
   double settle_ke_per_particle_j = 1e-6; // settle ends when mean KE per particle falls below
+  bool settle_after_compression = false;  // settle the released bed after each pre-compression
   std::int64_t particle_count = 0;        // 0 = enough to exceed top_layer_height after settling
   double porosity_region_fraction = 0.5;  // porosity region: central cylinder, diameter = fraction * min(Lx, Ly)
   std::int64_t porosity_samples = 200000; // Monte-Carlo points for the union-volume porosity
