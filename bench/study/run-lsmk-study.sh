@@ -4,7 +4,8 @@
 # plates 0.04/0.045 m x seeds 1-3 (72 jobs, real service), then
 # `soilsweep diagnose shared/data/bevameter-frankiezoo/lsmk.csv --db --extend local` (the report is
 # written to OUT/lsmk-extend.md and OUT/lsmk-extend.json).
-#   bench/study/run-lsmk-study.sh [OUT] [BIN]   (defaults: a temp dir, build/cli/soilsweep)
+#   [SETTLE=1] bench/study/run-lsmk-study.sh [OUT] [BIN]   (defaults: a temp dir, build/cli/soilsweep)
+# SETTLE=1 sets bed.settle_after_compression (docs/reproduction-findings.md 6) in every soil.
 # Cost on 2 cores (2026-12-14): the database 79 s (68 of 72 jobs done; the cohesive soil at 0.04 m
 # pre-compression trips the overlap guard), the diagnosis with its extension runs ~70 s.
 set -uo pipefail
@@ -13,10 +14,11 @@ out=${1:-$(mktemp -d "${TMPDIR:-/tmp}/soilsweep-lsmk.XXXXXX")}
 bin=${2:-$here/build/cli/soilsweep}
 measured=$here/../shared/data/bevameter-frankiezoo/lsmk.csv
 mkdir -p "$out"
-cat >"$out/lsmk-tiny.textproto" <<'SWEEP'
+settle=$([ "${SETTLE:-0}" = 1 ] && echo true || echo false)
+cat >"$out/lsmk-tiny.textproto" <<SWEEP
 name: "lsmk-tiny"
 base_preset: "tiny"
-base { bevameter { save_interval_s: 0.0025 duration_s: 0.45 } numerics { rayleigh_fraction: 0.06 } }
+base { bed { settle_after_compression: $settle } bevameter { save_interval_s: 0.0025 duration_s: 0.45 } numerics { rayleigh_fraction: 0.06 } }
 axes { path: "material.static_friction" values: ["0.2", "0.6"] }
 axes { path: "material.eepa.pull_off_force_n" values: ["0", "-60"] }
 axes { path: "bed.precompression_m" values: ["0", "0.02", "0.04"] }
