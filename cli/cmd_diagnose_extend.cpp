@@ -44,6 +44,13 @@ const dg::Estimate* find_param(const dg::Effect& e, const std::string& name) {
   return nullptr;
 }
 
+// A numeric entry of an effect's evidence (NaN when absent or not a number).
+double evidence_number(const dg::Effect& e, const std::string& key) {
+  for (const auto& ev : e.evidence)
+    if (ev.key == key && std::holds_alternative<double>(ev.value)) return std::get<double>(ev.value);
+  return kNaN;
+}
+
 // A simulated curve obtained for a spec: from the database, from a local run, or not yet (submitted).
 struct Obtained {
   bool ok = false;
@@ -533,11 +540,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     for (const auto& [id, prev] : convergence) {
       if (id != e.effect || !prev) continue;
       const dg::Effect& eff = d.effect(id);
-      double zr = kNaN, res = kNaN;
-      for (const auto& ev : eff.evidence) {
-        if (ev.key == "z_ref_m" && std::holds_alternative<double>(ev.value)) zr = std::get<double>(ev.value);
-        if (ev.key == "measured_resolution_ln_p" && std::holds_alternative<double>(ev.value)) res = std::get<double>(ev.value);
-      }
+      const double zr = evidence_number(eff, "z_ref_m"), res = evidence_number(eff, "measured_resolution_ln_p");
       if (!std::isfinite(zr)) continue;
       const Curve after = make_curve(o.z, o.p);
       const double change = std::abs(after.ln_p(zr) - soil_ln_p(*prev, zr));  // NaN outside the extension's curve
@@ -555,9 +558,7 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
   }
   if (!size_plates.empty()) {
     const dg::Effect& eff = d.effect("plate_size_effect");
-    double z_ref = kNaN;
-    for (const auto& ev : eff.evidence)
-      if (ev.key == "z_ref_m" && std::holds_alternative<double>(ev.value)) z_ref = std::get<double>(ev.value);
+    const double z_ref = evidence_number(eff, "z_ref_m");
     const std::string want = soil_key(base, true, false, false);
     std::vector<double> lnd, lnp;
     std::map<double, Curve> at_plate;
@@ -602,13 +603,8 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
         if (std::isfinite(b)) { sb += b * b; ++nb; }
         if (std::isfinite(a)) { sa += a * a; ++na; }
       }
-      double mx = 0, my = 0;
-      for (size_t i = 0; i < lnd.size(); ++i) { mx += lnd[i]; my += lnp[i]; }
-      mx /= static_cast<double>(lnd.size());
-      my /= static_cast<double>(lnd.size());
-      double sxy = 0, sxx = 0;
-      for (size_t i = 0; i < lnd.size(); ++i) { sxy += (lnd[i] - mx) * (lnp[i] - my); sxx += (lnd[i] - mx) * (lnd[i] - mx); }
-      const double sim_beta = sxx > 0 ? sxy / sxx : kNaN;
+      const dg::LinReg reg = dg::linear_regression(lnd, lnp);
+      const double sim_beta = reg.ok ? reg.c1 : kNaN;
       const dg::Estimate* mb = find_param(eff, "size_exponent");
       dg::GainRow row;
       row.effect = "plate_size_effect";
