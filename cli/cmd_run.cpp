@@ -65,8 +65,20 @@ void write_summary(const std::filesystem::path& p, const dem::Result& r, const s
     << "  \"bed_mass_kg\": " << num(r.bed_mass_kg) << ",\n"
     << "  \"base_force_after_settle_N\": " << num(r.base_force_after_settle_n) << ",\n"
     << "  \"side_walls_vertical_force_after_settle_N\": " << num(r.side_walls_vertical_force_after_settle_n) << ",\n"
-    << "  \"trace_points\": " << r.trace.size() << "\n"
-    << "}\n";
+    << "  \"trace_points\": " << r.trace.size() << ",\n"
+    << "  \"stages\": [";
+  // every stage of the procedure (engine 1.2, PHYSICS.md 13): cost, rest criterion, overlap statistics
+  for (std::size_t i = 0; i < r.stages.size(); ++i) {
+    const auto& st = r.stages[i];
+    f << (i ? ",\n" : "\n") << "    {\"name\": \"" << st.name << "\", \"layer\": " << st.layer
+      << ", \"sim_time_s\": " << num(st.sim_time_s) << ", \"wall_s\": " << num(st.wall_s) << ", \"steps\": " << st.steps
+      << ", \"rest_stage\": " << (st.rest_stage ? "true" : "false") << ", \"at_rest\": " << (st.at_rest ? "true" : "false")
+      << ", \"mean_ke_J\": " << num(st.mean_ke_j) << ", \"floor_force_N\": " << num(st.floor_force_n)
+      << ", \"side_walls_force_N\": " << num(st.side_walls_force_n) << ", \"bed_weight_N\": " << num(st.bed_weight_n)
+      << ", \"balance\": " << num(st.balance) << ", \"max_overlap_fraction\": " << num(st.max_overlap_fraction)
+      << ", \"p99_overlap_fraction\": " << num(st.p99_overlap_fraction) << "}";
+  }
+  f << (r.stages.empty() ? "]\n" : "\n  ]\n") << "}\n";
   if (!f) throw ExitCode{fail("cannot write " + p.string())};
 }
 

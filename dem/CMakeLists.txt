@@ -7,6 +7,7 @@ add_library(soilsweep_dem STATIC
   src/config.cpp
   src/contact_law.cpp
   src/forces.cpp
+  src/overlap_stats.cpp
   src/lammps_data.cpp
   src/neighbor.cpp
   src/verify_bodies.cpp

@@ -65,6 +65,10 @@ dem::Config to_dem_config(const v1::SimSpec& s) {
   c.wall.static_friction = w.static_friction();
   c.wall.rolling_friction = w.rolling_friction();
   c.wall.restitution = w.restitution();
+  c.wall.adhesion_same_as_particles = w.adhesion_same_as_particles();
+  c.wall.pull_off_force_n = w.pull_off_force_n();
+  c.wall.law = w.contact_law() == v1::WALL_HERTZ_MINDLIN ? dem::WallLaw::HertzMindlin : dem::WallLaw::AsParticles;
+  c.coarse_graining_scale = or_default(s.coarse_graining_scale(), 1.0);
   c.particle = particle(s.particle());
   const auto& b = s.bed();
   c.bed.box_length_x_m = b.box_length_x_m();
@@ -76,7 +80,7 @@ dem::Config to_dem_config(const v1::SimSpec& s) {
   c.bed.fill_height_m = b.fill_height_m();
   c.bed.settle_max_time_s = b.settle_max_time_s();
   c.bed.settle_ke_per_particle_j = b.settle_ke_per_particle_j();
-  c.bed.settle_after_compression = b.settle_after_compression();
+  c.bed.rest_balance_tolerance = or_default(b.rest_balance_tolerance(), 0.01);
   c.bed.particle_count = b.particle_count();
   c.bed.porosity_region_fraction = or_default(b.porosity_region_fraction(), 0.5);
   c.bed.porosity_samples = b.porosity_samples() > 0 ? b.porosity_samples() : 200000;
@@ -105,7 +109,7 @@ dem::Config to_dem_config(const v1::SimSpec& s) {
   c.numerics.threads = n.threads();
   c.numerics.seed = n.seed();
   c.numerics.skin_m = n.skin_m();
-  c.numerics.max_overlap_fraction = or_default(n.max_overlap_fraction(), 0.5);
+  c.numerics.max_overlap_fraction = or_default(n.max_overlap_fraction(), 1.5);
   return c;
 }
 

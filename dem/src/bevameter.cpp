@@ -18,7 +18,10 @@
 namespace soilsweep::dem {
 
 // 1.1: particles the bed does not hold are removed before penetration (changes results of 1.0)
-const char* engine_version() { return "soilsweep-dem 1.1"; }
+// 1.2: every stage ends at rest (KE and force balance), pre-compression from the trimmed surface, no
+//      adhesion on the geometry by default, overlap guard -> instability bound + statistics,
+//      coarse-graining scale (PHYSICS.md 3.8, 13, 13.1, 14#14)
+const char* engine_version() { return "soilsweep-dem 1.2"; }
 
 const char* stage_name(Stage s) {
   switch (s) {
@@ -100,26 +103,104 @@ struct Runner {
     return z;
   }
 
-  // Settles until the mean KE per particle is below the threshold (after the free-fall time of
-  // the fill region), or until the time limit.
-  void settle(double fall_height, double time_limit) {
+  // ---- stage bookkeeping (PHYSICS.md 13, 3.8) -------------------------------------------------
+  StageReport cur;
+  double cur_t0 = 0;
+  std::int64_t cur_steps0 = 0;
+  Clock::time_point cur_wall0;
+  std::vector<double> ovbuf;
+
+  void begin_stage(const char* name, int layer, bool rest_stage) {
+    cur = StageReport{};
+    cur.name = name;
+    cur.layer = layer;
+    cur.rest_stage = rest_stage;
+    cur_t0 = w.time();
+    cur_steps0 = w.steps();
+    cur_wall0 = Clock::now();
+    w.reset_peak_overlap();
+  }
+  // 99th percentile of overlap / radius over the active contacts now; the stage keeps the largest.
+  void sample_overlaps() {
+    ovbuf.clear();
+    w.contact_overlap_fractions(ovbuf);
+    if (ovbuf.empty()) return;
+    const auto k = static_cast<std::ptrdiff_t>(std::floor(0.99 * static_cast<double>(ovbuf.size() - 1)));
+    std::nth_element(ovbuf.begin(), ovbuf.begin() + k, ovbuf.end());
+    cur.p99_overlap_fraction = std::max(cur.p99_overlap_fraction, ovbuf[static_cast<std::size_t>(k)]);
+  }
+  void end_stage() {
+    sample_overlaps();
+    cur.sim_time_s = w.time() - cur_t0;
+    cur.wall_s = seconds_since(cur_wall0);
+    cur.steps = w.steps() - cur_steps0;
+    cur.max_overlap_fraction = w.stats().peak_overlap_fraction;
+    spdlog::info("stage {} (layer {}): {:.4f} s simulated, {} steps, {:.1f} s wall; overlap/r max {:.3f}, p99 {:.3f}{}",
+                 cur.name, cur.layer, cur.sim_time_s, cur.steps, cur.wall_s, cur.max_overlap_fraction,
+                 cur.p99_overlap_fraction, cur.rest_stage ? (cur.at_rest ? "; at rest" : "; NOT at rest") : "");
+    res.stages.push_back(cur);
+  }
+
+  double bed_weight() const {
+    double mass = 0;
+    for (std::size_t b = 0; b < w.num_bodies(); ++b) mass += w.mass(b);
+    return mass * cfg.gravity_m_s2;
+  }
+  // Advances n steps one at a time, averaging the vertical forces of the bed on the floor and on the
+  // side walls (the force balance of the rest criterion).
+  void window_forces(std::int64_t n, double& floor_f, double& side_f) {
+    floor_f = side_f = 0;
+    for (std::int64_t k = 0; k < n; ++k) {
+      advance(1);
+      floor_f += -w.geometry(floor_g).force.z;
+      for (int sg = 0; sg < 4; ++sg) side_f += -w.geometry(side_g[sg]).force.z;
+    }
+    floor_f /= static_cast<double>(n);
+    side_f /= static_cast<double>(n);
+  }
+
+  // A rest stage (PHYSICS.md 13): runs until the mean KE per particle is below the threshold AND the
+  // floor and side walls carry the bed's weight within rest_balance_tolerance (5 ms window means),
+  // after at least the free-fall time over `fall_height`; at most `time_limit` (then it goes on, with
+  // at_rest = false in the report and a warning: the run itself stays valid).
+  void rest(const char* name, int layer, double fall_height, double time_limit) {
+    begin_stage(name, layer, true);
     const double t_start = w.time();
     const double t_min = std::sqrt(2 * std::max(fall_height, 0.0) / std::max(cfg.gravity_m_s2, 1e-9));
-    const std::int64_t chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.005 / w.dt()));
+    // 5 ms: long against the contact time (~Rayleigh time) and short against the settling (~0.1 s)
+    const std::int64_t window = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.005 / w.dt()));
+    const double tol = cfg.bed.rest_balance_tolerance;
     for (;;) {
-      advance(chunk);
       const double el = w.time() - t_start;
-      const double ke = mean_ke();
-      if (el >= t_min && ke < cfg.bed.settle_ke_per_particle_j) {
-        spdlog::info("settled after {:.3f} s: mean KE {:.3g} J per particle", el, ke);
-        return;
+      const bool last = el >= time_limit;
+      if ((el >= t_min && mean_ke() < cfg.bed.settle_ke_per_particle_j) || last) {
+        double f = 0, sd = 0;
+        window_forces(window, f, sd);
+        const double weight = bed_weight(), ke = mean_ke();
+        cur.floor_force_n = f;
+        cur.side_walls_force_n = sd;
+        cur.bed_weight_n = weight;
+        cur.balance = weight > 0 ? (f + sd) / weight - 1 : 0;
+        cur.mean_ke_j = ke;
+        if (ke < cfg.bed.settle_ke_per_particle_j && std::abs(cur.balance) <= tol) {
+          cur.at_rest = true;
+          spdlog::info("{}: at rest after {:.3f} s: mean KE {:.3g} J per particle, floor {:.2f} N + side walls "
+                       "{:.2f} N = weight {:.2f} N {:+.2f} %", name, w.time() - t_start, ke, f, sd, weight,
+                       100 * cur.balance);
+          break;
+        }
+        if (last) {
+          spdlog::warn("{}: time limit {:.3f} s reached before rest: mean KE {:.3g} J per particle (threshold "
+                       "{:.3g}), force balance {:+.2f} % (tolerance {:.2f} %)", name, time_limit, ke,
+                       cfg.bed.settle_ke_per_particle_j, 100 * cur.balance, 100 * tol);
+          break;
+        }
+      } else {
+        advance(window);
       }
-      if (el >= time_limit) {
-        spdlog::warn("settle time limit {:.3f} s reached with mean KE {:.3g} J per particle (threshold {:.3g})",
-                     time_limit, ke, cfg.bed.settle_ke_per_particle_j);
-        return;
-      }
+      sample_overlaps();
     }
+    end_stage();
   }
 
   // Fill and settle every layer (pre-compressing all but the top one), trim to the top-layer height,
@@ -160,7 +241,7 @@ struct Runner {
       w.sort_spatially();
       set_stage(Stage::Settle);
       const auto ts = Clock::now();
-      settle(top - base, cfg.bed.settle_max_time_s);
+      rest("settle", static_cast<int>(li), top - base, cfg.bed.settle_max_time_s);
       res.settle_s += seconds_since(ts);
       if (!last) {
         // A lower layer is filled with a margin like the whole bed; trim it to its thickness (as the
@@ -175,7 +256,7 @@ struct Runner {
       }
       if (!last && L.precompression_m > 0) {
         set_stage(Stage::Precompress);
-        compress(L.precompression_m);
+        compress(L.precompression_m, target_top, static_cast<int>(li));
       }
       base = bed_top();
     }
@@ -193,18 +274,11 @@ struct Runner {
         spdlog::warn("settled bed top {:.3f} m is below the top-layer height {:.3f} m", bed_top(),
                      cfg.bed.top_layer_height_m);
     }
+    rest("trim", static_cast<int>(layers.size()) - 1, 0.0, cfg.bed.settle_max_time_s);
     {
-      const std::int64_t relax = std::max<std::int64_t>(200, static_cast<std::int64_t>(0.02 / w.dt()));
-      advance(relax / 2);
-      double base_f = 0, side_f = 0;
-      const std::int64_t nav = relax - relax / 2;
-      for (std::int64_t k = 0; k < nav; ++k) {
-        advance(1);
-        base_f += -w.geometry(floor_g).force.z;
-        for (int s = 0; s < 4; ++s) side_f += -w.geometry(side_g[s]).force.z;
-      }
-      res.base_force_after_settle_n = base_f / static_cast<double>(nav);
-      res.side_walls_vertical_force_after_settle_n = side_f / static_cast<double>(nav);
+      const StageReport& t = res.stages.back();
+      res.base_force_after_settle_n = t.floor_force_n;
+      res.side_walls_vertical_force_after_settle_n = t.side_walls_force_n;
       double mass = 0;
       for (std::size_t b = 0; b < w.num_bodies(); ++b) mass += w.mass(b);
       res.bed_mass_kg = mass;
@@ -213,18 +287,33 @@ struct Runner {
     }
   }
 
-  // A prepared bed: the World's state plus what the run had measured while preparing it.
+  // A prepared bed: the World's state plus what the run had measured while preparing it (the
+  // measures, then the stage reports: count, and per stage its name and its numbers).
   struct BedMeta {
     double base_force_n, side_force_n, bed_mass_kg, fill_s, settle_s;
-    std::int64_t cost_sphere_steps, save_counter, vtk_counter;
+    std::int64_t cost_sphere_steps, save_counter, vtk_counter, stages;
   };
-  static constexpr char kBedMagic[8] = {'S', 'S', 'W', 'B', 'E', 'D', '0', '1'};
+  struct StageNumbers {
+    std::int64_t layer, steps, rest_stage, at_rest;
+    double sim_time_s, wall_s, mean_ke_j, floor_force_n, side_walls_force_n, bed_weight_n, balance, max_ov, p99_ov;
+  };
+  static constexpr char kBedMagic[8] = {'S', 'S', 'W', 'B', 'E', 'D', '0', '2'};
 
   std::string snapshot() const {
     const BedMeta m{res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n, res.bed_mass_kg,
-                    res.fill_s, res.settle_s, res.sphere_steps_reused + sphere_steps, save_counter, vtk_counter};
+                    res.fill_s, res.settle_s, res.sphere_steps_reused + sphere_steps, save_counter, vtk_counter,
+                    static_cast<std::int64_t>(res.stages.size())};
     std::string out(kBedMagic, sizeof kBedMagic);
     out.append(reinterpret_cast<const char*>(&m), sizeof m);
+    for (const StageReport& r : res.stages) {
+      const StageNumbers n{r.layer, r.steps, r.rest_stage, r.at_rest, r.sim_time_s, r.wall_s, r.mean_ke_j,
+                           r.floor_force_n, r.side_walls_force_n, r.bed_weight_n, r.balance, r.max_overlap_fraction,
+                           r.p99_overlap_fraction};
+      const std::uint32_t len = static_cast<std::uint32_t>(r.name.size());
+      out.append(reinterpret_cast<const char*>(&len), sizeof len);
+      out += r.name;
+      out.append(reinterpret_cast<const char*>(&n), sizeof n);
+    }
     std::string state;
     w.save_state(state);
     out += state;
@@ -234,10 +323,41 @@ struct Runner {
   void restore(const std::string& bytes, const std::string& key) {
     const std::string what = "bed checkpoint " + key.substr(0, 12);
     if (bytes.size() < sizeof kBedMagic + sizeof(BedMeta) || bytes.compare(0, sizeof kBedMagic, kBedMagic, sizeof kBedMagic) != 0)
-      throw Error(what + ": not a soilsweep bed checkpoint (expected the SSWBED01 header)");
+      throw Error(what + ": not a soilsweep bed checkpoint (expected the SSWBED02 header)");
     BedMeta m;
-    std::memcpy(&m, bytes.data() + sizeof kBedMagic, sizeof m);
-    w.load_state(bytes.substr(sizeof kBedMagic + sizeof m), what);
+    std::size_t at = sizeof kBedMagic;
+    std::memcpy(&m, bytes.data() + at, sizeof m);
+    at += sizeof m;
+    std::vector<StageReport> stages;
+    for (std::int64_t k = 0; k < m.stages; ++k) {
+      std::uint32_t len = 0;
+      if (bytes.size() < at + sizeof len) throw Error(what + ": truncated stage reports");
+      std::memcpy(&len, bytes.data() + at, sizeof len);
+      at += sizeof len;
+      StageNumbers n;
+      if (len > 64 || bytes.size() < at + len + sizeof n) throw Error(what + ": truncated stage reports");
+      StageReport r;
+      r.name.assign(bytes.data() + at, len);
+      at += len;
+      std::memcpy(&n, bytes.data() + at, sizeof n);
+      at += sizeof n;
+      r.layer = static_cast<int>(n.layer);
+      r.steps = n.steps;
+      r.rest_stage = n.rest_stage != 0;
+      r.at_rest = n.at_rest != 0;
+      r.sim_time_s = n.sim_time_s;
+      r.wall_s = n.wall_s;
+      r.mean_ke_j = n.mean_ke_j;
+      r.floor_force_n = n.floor_force_n;
+      r.side_walls_force_n = n.side_walls_force_n;
+      r.bed_weight_n = n.bed_weight_n;
+      r.balance = n.balance;
+      r.max_overlap_fraction = n.max_ov;
+      r.p99_overlap_fraction = n.p99_ov;
+      stages.push_back(std::move(r));
+    }
+    w.load_state(bytes.substr(at), what);
+    res.stages = std::move(stages);
     res.base_force_after_settle_n = m.base_force_n;
     res.side_walls_vertical_force_after_settle_n = m.side_force_n;
     res.bed_mass_kg = m.bed_mass_kg;
@@ -246,36 +366,50 @@ struct Runner {
     vtk_counter = m.vtk_counter;
   }
 
-  // Compression plate from the bed top down by `depth` and back up until clear of the bed.
-  void compress(double depth) {
+  // Pre-compression (paper step 2): the compression plate starts above the highest grain and moves
+  // down to `depth` below the trimmed surface `surface` (PHYSICS.md 13: measured from the trimmed
+  // surface, not from the highest grain), withdraws to its start height and on until no particle
+  // touches it; then the released bed rests (it springs back: the elastic part of each contact's
+  // overlap recovers, and a plate that starts while grains are in flight loses stroke).
+  void compress(double depth, double surface, int layer) {
+    begin_stage("compress", layer, false);
     const double speed = cfg.bed.compression_speed_m_s;
-    const double top = bed_top();
+    const double top = std::max(bed_top(), surface);
+    const double travel = top - (surface - depth);
     Geometry& g = w.geometry(comp_g);
     g.point = {0.5 * cfg.bed.box_length_x_m, 0.5 * cfg.bed.box_length_y_m, top};
     g.active = true;
     g.velocity = {0, 0, -speed};
     w.geometry_changed();
-    advance(static_cast<std::int64_t>(std::ceil(depth / speed / w.dt())));
+    const std::int64_t n = static_cast<std::int64_t>(std::ceil(travel / speed / w.dt()));
+    const std::int64_t chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.005 / w.dt()));
+    for (std::int64_t k = 0; k < n; k += chunk) {
+      advance(std::min(chunk, n - k));
+      sample_overlaps();
+    }
+    spdlog::info("compression plate at {:.4f} m ({:.4f} m below the trimmed surface {:.4f} m; started at {:.4f} m)",
+                 w.geometry(comp_g).point.z, depth, surface, top);
     w.geometry(comp_g).velocity = {0, 0, speed};
-    // withdraw to the start height, then until no particle touches it (adhesive contacts break)
-    advance(static_cast<std::int64_t>(std::ceil(depth / speed / w.dt())));
-    const std::int64_t guard = static_cast<std::int64_t>(std::ceil(depth / speed / w.dt())) + 1;
+    advance(n);
+    const std::int64_t guard = n + 1;
     for (std::int64_t k = 0; k < guard && std::abs(w.geometry(comp_g).force.z) > 0; k += 10) advance(10);
     w.geometry(comp_g).velocity = {};
     w.geometry(comp_g).active = false;
     w.geometry_changed();
-    // The released bed springs back: right after withdrawal its mean KE is tens of times the settle
-    // threshold and its top grains fly up to ~3 cm (0.04 m pre-compression of the `tiny` bed),
-    // falling back over ~0.15 s; going on at once starts the plate above grains in flight
-    // (docs/reproduction-findings.md 6). Opt-in (bed.settle_after_compression).
-    if (cfg.bed.settle_after_compression) settle(depth, cfg.bed.settle_max_time_s);
+    end_stage();
+    rest("rest after compression", layer, depth, cfg.bed.settle_max_time_s);
   }
 };
 
 }  // namespace
 
-Result run_bevameter(const Config& cfg, const Control& ctl) {
-  validate(cfg);
+Result run_bevameter(const Config& cfg_in, const Control& ctl) {
+  validate(cfg_in);
+  const Config cfg = coarse_grained(cfg_in);  // PHYSICS.md 13.1; identical to cfg_in at scale 1
+  if (cfg_in.coarse_graining_scale > 1)
+    spdlog::info("coarse-graining scale {:.3g}: sphere radius {:.4g} m (nominal {:.4g} m), f0 {:.4g} N (nominal {:.4g} N)",
+                 cfg_in.coarse_graining_scale, cfg.particle.sphere_radius_m, cfg_in.particle.sphere_radius_m,
+                 cfg.material.eepa.pull_off_force_n, cfg_in.material.eepa.pull_off_force_n);
   Result res;
   const auto t_run = Clock::now();
   const double dt = time_step(cfg);
@@ -348,7 +482,7 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
         again.load = false;
         Control c2 = ctl;
         c2.beds = &again;
-        return run_bevameter(cfg, c2);
+        return run_bevameter(cfg_in, c2);
       }
       from = stage;
       res.reused_bed = stage == From::Precompressed ? "precompressed" : "settled";
@@ -367,13 +501,14 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
   if (from != From::Precompressed && cfg.bed.precompression_m > 0) {
     run.set_stage(Stage::Precompress);
     const auto tp = Clock::now();
-    run.compress(cfg.bed.precompression_m);
+    run.compress(cfg.bed.precompression_m, cfg.bed.top_layer_height_m, static_cast<int>(layers.size()) - 1);
     res.precompress_s = seconds_since(tp);
     if (beds && !beds->precompressed_key.empty()) beds->store->store(beds->precompressed_key, run.snapshot());
   }
 
   // ---- penetration ----------------------------------------------------------------------------
   run.set_stage(Stage::Penetrate);
+  run.begin_stage("penetrate", static_cast<int>(layers.size()) - 1, false);
   if (const double dtp = penetration_time_step(cfg); dtp != w.dt()) {
     spdlog::info("penetration time step {:.4g} s (bed {:.4g} s)", dtp, w.dt());
     w.set_dt(dtp);
@@ -423,6 +558,7 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
   const double region_r = 0.5 * cfg.bed.porosity_region_fraction * std::min(Lx, Ly);
   for (std::int64_t k = 0; k < nsave; ++k) {
     run.advance(run.save_steps);
+    run.sample_overlaps();
     const Geometry& P = w.geometry(run.plate_g);
     TraceSample s{};
     s.t_s = w.time() - t_pen0;
@@ -458,6 +594,7 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
     }
   }
   res.penetrate_s = seconds_since(tpen);
+  run.end_stage();
   if (!touched) spdlog::warn("the bevameter plate never touched the bed");
   run.set_stage(Stage::Done);
 

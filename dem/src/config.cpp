@@ -55,19 +55,52 @@ double rayleigh_time(double r, const Material& m) {
   return M_PI * r * std::sqrt(m.density_kg_m3 / m.shear_modulus_pa) / (0.1631 * m.poisson_ratio + 0.8766);
 }
 
+namespace {
+double cg_scale(const Config& cfg) { return cfg.coarse_graining_scale > 0 ? cfg.coarse_graining_scale : 1.0; }
+
+void scale_particle(ParticleTemplate& p, double s) {
+  p.sphere_radius_m *= s;
+  p.sphere_spacing_m *= s;  // 0 (= radius) stays 0
+}
+void scale_material(Material& m, double s) {
+  m.eepa.pull_off_force_n *= s * s;   // adhesive force with the square of size (Thakur et al. 2015)
+  m.eepa.surface_energy_j_m2 *= s;    // Delta-gamma a ~ Delta-gamma s: the adhesive force then goes as s^2
+}
+}  // namespace
+
+Config coarse_grained(const Config& in) {
+  const double s = cg_scale(in);
+  Config c = in;
+  c.coarse_graining_scale = 1.0;
+  if (s == 1.0) return c;
+  scale_particle(c.particle, s);
+  scale_material(c.material, s);
+  for (auto& l : c.bed.layers) {
+    if (l.particle) scale_particle(*l.particle, s);
+    if (l.material) scale_material(*l.material, s);
+  }
+  c.wall.pull_off_force_n *= s * s;
+  c.numerics.skin_m *= s;
+  c.bed.settle_ke_per_particle_j *= s * s * s;  // particle mass goes as s^3
+  if (c.bed.particle_count > 0)
+    c.bed.particle_count = std::max<std::int64_t>(1, std::llround(static_cast<double>(c.bed.particle_count) / (s * s * s)));
+  return c;
+}
+
 double smallest_sphere_radius(const Config& cfg) {
   double r = smallest_radius(cfg.particle);
   for (const auto& l : cfg.bed.layers)
     if (l.particle) r = std::min(r, smallest_radius(*l.particle));
-  return r;
+  return r * cg_scale(cfg);
 }
 
 double max_stable_time_step(const Config& cfg) {
-  double t = rayleigh_time(smallest_radius(cfg.particle), cfg.material);
+  const double s = cg_scale(cfg);
+  double t = rayleigh_time(s * smallest_radius(cfg.particle), cfg.material);
   for (const auto& l : cfg.bed.layers) {
     const Material& m = l.material ? *l.material : cfg.material;
     const ParticleTemplate& p = l.particle ? *l.particle : cfg.particle;
-    t = std::min(t, rayleigh_time(smallest_radius(p), m));
+    t = std::min(t, rayleigh_time(s * smallest_radius(p), m));
   }
   return 0.5 * t;
 }
@@ -88,6 +121,9 @@ void validate(const Config& cfg) {
   check_particle(cfg.particle, "particle");
   require(cfg.wall.shear_modulus_pa > 0, "wall.shear_modulus_pa", "must be > 0");
   require(cfg.wall.poisson_ratio > -1 && cfg.wall.poisson_ratio < 0.5, "wall.poisson_ratio", "must be in (-1, 0.5)");
+  require(cfg.wall.pull_off_force_n <= 0, "wall.pull_off_force_n", "must be <= 0 (attractive)");
+  require(cfg.coarse_graining_scale == 0 || cfg.coarse_graining_scale >= 1, "coarse_graining_scale",
+          "must be >= 1 (particles s times the nominal size; 0 = 1)");
   const auto& b = cfg.bed;
   require(b.box_length_x_m > 0 && b.box_length_y_m > 0 && b.box_height_m > 0, "bed.box_length", "must be > 0");
   require(b.top_layer_height_m > 0 && b.top_layer_height_m <= b.box_height_m, "bed.top_layer_height_m",
@@ -96,6 +132,9 @@ void validate(const Config& cfg) {
           "must be in [0, top_layer_height_m)");
   require(b.precompression_m == 0 || b.compression_speed_m_s > 0, "bed.compression_speed_m_s", "must be > 0");
   require(b.settle_max_time_s > 0, "bed.settle_max_time_s", "must be > 0");
+  require(b.settle_ke_per_particle_j > 0, "bed.settle_ke_per_particle_j", "must be > 0");
+  require(b.rest_balance_tolerance > 0 && b.rest_balance_tolerance < 1, "bed.rest_balance_tolerance",
+          "must be in (0, 1)");
   require(b.porosity_region_fraction > 0 && b.porosity_region_fraction <= 1, "bed.porosity_region_fraction",
           "must be in (0, 1]");
   require(b.porosity_samples > 0, "bed.porosity_samples", "must be > 0");
@@ -126,7 +165,8 @@ void validate(const Config& cfg) {
           "must be > 0 when time_step_s is 0");
   require(n.threads >= 0, "numerics.threads", "must be >= 0");
   require(n.skin_m >= 0, "numerics.skin_m", "must be >= 0");
-  require(n.max_overlap_fraction > 0, "numerics.max_overlap_fraction", "must be > 0");
+  require(n.max_overlap_fraction > 0 && n.max_overlap_fraction <= 2, "numerics.max_overlap_fraction",
+          "must be in (0, 2] (instability bound, overlap / radius)");
   const double dt = time_step(cfg), lim = max_stable_time_step(cfg);
   if (dt > lim)
     throw Error("numerics.time_step_s: " + std::to_string(dt) + " s is above the stability limit " +

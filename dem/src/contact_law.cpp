@@ -60,7 +60,23 @@ PairParams make_wall_params(const Material& p, const WallMaterial& w) {
   const double e = w.same_as_particles ? p.restitution : w.restitution;
   const double mu = w.same_as_particles ? p.static_friction : w.static_friction;
   const double mr = w.same_as_particles ? p.rolling_friction : w.rolling_friction;
-  return combine(p.shear_modulus_pa, p.poisson_ratio, w.shear_modulus_pa, w.poisson_ratio, e, mu, mr, p, p.eepa);
+  // PHYSICS.md 14#14: the particle-geometry interaction has its own adhesion (none by default).
+  EepaParams ep = p.eepa;
+  Material m = p;
+  if (!w.adhesion_same_as_particles) {
+    ep.pull_off_force_n = w.pull_off_force_n;
+    ep.surface_energy_j_m2 = 0;
+  }
+  if (w.law == WallLaw::HertzMindlin) {
+    // Hertz-Mindlin through the EEPA kernel: lambda_p = 0 makes k2 = k1 and the loading line the only
+    // branch, k1 = (4/3)E* sqrt(R*) at n = 1.5, HM damping and Mindlin tangential stiffness; no adhesion.
+    ep = EepaParams{};
+    ep.plasticity_ratio = 0;
+    m.normal_damping = NormalDamping::HmStiffness;
+    m.tangential_stiffness = TangentialStiffness::Mindlin;
+    m.coulomb_limit = CoulombLimit::TotalNormal;
+  }
+  return combine(p.shear_modulus_pa, p.poisson_ratio, w.shear_modulus_pa, w.poisson_ratio, e, mu, mr, m, ep);
 }
 
 }  // namespace soilsweep::dem

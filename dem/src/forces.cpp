@@ -10,6 +10,7 @@
 
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/dem/world.hpp"
+#include "wall_geometry.hpp"
 
 namespace soilsweep::dem {
 
@@ -118,39 +119,9 @@ void World::wall_forces(int tid) {
     double* h = wh_.data() + uk * H;
     const SphereState& a = st_[static_cast<std::size_t>(i)];
     const V3 x{a.x, a.y, a.z};
-    V3 n, c;
-    double delta;
-    if (G.kind == Geometry::Kind::Plane) {
-      const double hgt = dot(x - G.point, G.normal);
-      delta = a.r - hgt;
-      n = G.normal;
-      c = x - hgt * n;
-    } else {
-      const V3 d = x - G.point;
-      const double z = dot(d, G.normal);
-      const V3 rho = d - z * G.normal;
-      const double rr = norm(rho), ht = 0.5 * G.thickness;
-      const V3 rhat = rr > 0 ? rho * (1.0 / rr) : V3{};
-      const double zc = std::clamp(z, -ht, ht), rc = std::min(rr, G.radius);
-      c = G.point + zc * G.normal + rc * rhat;
-      const V3 e = x - c;
-      const double dd = norm(e);
-      if (dd > 0) {
-        n = e * (1.0 / dd);
-        delta = a.r - dd;
-      } else {  // centre inside the solid: push out through the nearest face
-        const double dface = ht - std::abs(z), dside = G.radius - rr;
-        if (dface <= dside) {
-          n = (z >= 0 ? 1.0 : -1.0) * G.normal;
-          c = x + dface * n;
-          delta = a.r + dface;
-        } else {
-          n = rhat;
-          c = x + dside * n;
-          delta = a.r + dside;
-        }
-      }
-    }
+    const detail::WallContact wc = detail::wall_contact(G, x, a.r);
+    const V3 n = wc.n, c = wc.c;
+    const double delta = wc.delta;
     if (!(delta > 0) || !G.active) {
       if (wact_[uk]) {
         wact_[uk] = 0;
@@ -275,12 +246,16 @@ void World::compute_forces() {
     stats_.wall_contacts += twcont_[static_cast<std::size_t>(t)];
   }
   stats_.max_overlap_fraction = maxov;
+  stats_.peak_overlap_fraction = std::max(stats_.peak_overlap_fraction, maxov);
+  // Instability bound (PHYSICS.md 3.8): overlaps up to ~r are the physics of a soft bed under load and
+  // are reported as statistics; only a contact beyond a bound well above r (default 1.5 r: the sphere
+  // centres nearly coincide) means the integration has broken down.
   if (maxov > s_.max_overlap_fraction) {
     const auto b = static_cast<std::size_t>(sbody_[static_cast<std::size_t>(maxs)]);
-    throw Error("blow-up at step " + std::to_string(steps_) + " (t = " + std::to_string(time_) + " s): particle " +
+    throw Error("instability at step " + std::to_string(steps_) + " (t = " + std::to_string(time_) + " s): particle " +
                 std::to_string(id_[b]) + " (sphere " + std::to_string(maxs) + ") overlaps by " +
-                std::to_string(maxov * 100) + " % of its radius (limit " + std::to_string(s_.max_overlap_fraction * 100) +
-                " %); reduce the time step or the speeds");
+                std::to_string(maxov) + " r, beyond the physical bound " + std::to_string(s_.max_overlap_fraction) +
+                " r (spheres interpenetrating: the integration has broken down; reduce the time step)");
   }
 }
 

@@ -180,7 +180,7 @@ void World::drift() {
     const auto b = static_cast<std::size_t>(fast);
     throw Error("blow-up at step " + std::to_string(steps_) + " (t = " + std::to_string(time_) + " s): particle " +
                 std::to_string(id_[b]) + " moves at " + std::to_string(norm(V_[b])) + " m/s (limit " +
-                std::to_string(s_.max_speed) + " m/s); reduce the time step");
+                std::to_string(s_.max_speed) + " m/s): the integration is unstable (runaway or NaN velocity); reduce the time step");
   }
   for (std::size_t g = 0; g < geoms_.size(); ++g) {
     Geometry& G = geoms_[g];

@@ -74,6 +74,7 @@ double rayleigh_time_s(const v1::SimSpec& s) {
       rmin = std::min(rmin, lp.sphere_radius_m() * (lp.size().sd() > 0 ? lp.size().min() : lp.size().mean()));
     }
   }
+  rmin *= s.coarse_graining_scale() > 0 ? s.coarse_graining_scale() : 1.0;  // PHYSICS.md 13.1
   double tr = M_PI * rmin * std::sqrt(m.density_kg_m3() / m.shear_modulus_pa()) / (0.1631 * m.poisson_ratio() + 0.8766);
   for (const auto& layer : s.bed().layers()) {
     if (layer.has_material()) {
@@ -99,6 +100,10 @@ void validate(const v1::SimSpec& s, const std::string& where) {
   c.positive("wall.shear_modulus_pa", w.shear_modulus_pa(), "geometry shear modulus, Pa");
   if (!(w.poisson_ratio() > -1 && w.poisson_ratio() < 0.5))
     c.fail("wall.poisson_ratio", w.poisson_ratio(), "in (-1, 0.5) (geometry Poisson ratio)");
+  if (!(w.pull_off_force_n() <= 0))
+    c.fail("wall.pull_off_force_n", w.pull_off_force_n(), "<= 0 (the geometry's own pull-off force, N)");
+  if (s.coarse_graining_scale() != 0 && !(s.coarse_graining_scale() >= 1))
+    c.fail("coarse_graining_scale", s.coarse_graining_scale(), ">= 1 (particles s times the nominal size; 0 = 1)");
   if (!w.same_as_particles()) {
     c.non_negative("wall.static_friction", w.static_friction(), "particle-wall friction coefficient");
     c.non_negative("wall.rolling_friction", w.rolling_friction(), "particle-wall rolling friction");
@@ -131,6 +136,8 @@ void validate(const v1::SimSpec& s, const std::string& where) {
   c.in_open_closed("bed.fill_height_m", b.fill_height_m(), 0, b.box_height_m(), "insertion region height, m, up to box_height_m");
   c.non_negative("bed.settle_max_time_s", b.settle_max_time_s(), "settle time limit, s");
   c.non_negative("bed.settle_ke_per_particle_j", b.settle_ke_per_particle_j(), "settle kinetic-energy threshold, J");
+  c.in_half_open("bed.rest_balance_tolerance", b.rest_balance_tolerance(), 0, 1,
+                 "rest criterion: |floor + side walls - weight| / weight (0 = 0.01)");
   c.in_open_closed("bed.porosity_region_fraction", b.porosity_region_fraction(), 0, 1, "fraction of the box width");
   for (int i = 0; i < b.layers_size(); ++i) {
     const std::string p = "bed.layers[" + std::to_string(i) + "].";
@@ -174,7 +181,8 @@ void validate(const v1::SimSpec& s, const std::string& where) {
            "in [0, " + num(kMaxRayleighFraction) + "] (0 = the bed's step; stability limit)");
   if (n.threads() < 0) c.fail("numerics.threads", n.threads(), ">= 0 (0 = all cores)");
   c.positive("numerics.skin_m", n.skin_m(), "neighbour-list skin, m");
-  c.in_open_closed("numerics.max_overlap_fraction", n.max_overlap_fraction(), 0, 1, "blow-up guard, overlap / radius");
+  c.in_closed("numerics.max_overlap_fraction", n.max_overlap_fraction(), 0, 2,
+              "instability bound, overlap / radius (0 = 1.5; PHYSICS.md 3.8)");
 }
 
 }  // namespace soilsweep::spec

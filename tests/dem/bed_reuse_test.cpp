@@ -132,6 +132,16 @@ void expect_same_result(const Result& a, const Result& b) {
   EXPECT_EQ(a.bed_mass_kg, b.bed_mass_kg);
   EXPECT_EQ(a.base_force_after_settle_n, b.base_force_after_settle_n);
   EXPECT_EQ(a.sphere_steps + a.sphere_steps_reused, b.sphere_steps + b.sphere_steps_reused);
+  // the stage reports travel with the prepared bed (all but the wall-clock times)
+  ASSERT_EQ(a.stages.size(), b.stages.size());
+  for (std::size_t i = 0; i < a.stages.size(); ++i) {
+    EXPECT_EQ(a.stages[i].name, b.stages[i].name) << "stage " << i;
+    EXPECT_EQ(a.stages[i].steps, b.stages[i].steps) << "stage " << i;
+    EXPECT_EQ(a.stages[i].at_rest, b.stages[i].at_rest) << "stage " << i;
+    EXPECT_EQ(a.stages[i].balance, b.stages[i].balance) << "stage " << i;
+    EXPECT_EQ(a.stages[i].max_overlap_fraction, b.stages[i].max_overlap_fraction) << "stage " << i;
+    EXPECT_EQ(a.stages[i].p99_overlap_fraction, b.stages[i].p99_overlap_fraction) << "stage " << i;
+  }
 }
 
 TEST(BedReuse, RunsFromPreparedBedsEqualIndependentRuns) {
@@ -200,31 +210,7 @@ TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {
   EXPECT_EQ(k(b, 1).settled, k(a).settled);  // tiny says threads: 1
 }
 
-// The rebound after pre-compression (docs/reproduction-findings.md 6): the `tiny` bed, cohesionless,
-// pre-compressed 0.04 m, seed 2. Without settling the released bed, the plate starts above grains in
-// flight and travels far more than its 5 mm start gap before it first meets the bed (24 mm measured);
-// with bed.settle_after_compression it meets the bed within the start gap plus one sphere radius.
-TEST(Precompression, SettlingTheReleasedBedKeepsThePlateStartWithinTheStartGap) {
-  auto travel_to_contact = [](bool settle) {
-    v1::SimSpec s = tiny(0.04, 0.08);
-    s.mutable_material()->mutable_eepa()->set_pull_off_force_n(0);
-    s.mutable_bevameter()->set_save_interval_s(0.0025);
-    s.mutable_numerics()->set_rayleigh_fraction(0.06);
-    s.mutable_numerics()->set_seed(2);
-    s.mutable_bed()->set_settle_after_compression(settle);
-    const Result r = run(s, nullptr);
-    EXPECT_FALSE(r.trace.empty());
-    for (const auto& t : r.trace)
-      if (t.force_n > 0) return r.trace.front().plate_z_m - t.plate_z_m;
-    return std::numeric_limits<double>::infinity();
-  };
-  const double gap = 0.005, radius = 0.01;
-  const double at_once = travel_to_contact(false), settled = travel_to_contact(true);
-  EXPECT_GT(at_once, gap + radius) << "the released bed no longer rebounds at this seed: pick another";
-  EXPECT_LT(settled, gap + radius);
-  std::printf("[precompression] plate travel before first contact: %.1f mm at once, %.1f mm settled\n",
-              at_once * 1e3, settled * 1e3);
-}
+// The rebound after pre-compression is now covered by tests/dem/procedure_test.cpp (every stage ends at rest).
 
 }  // namespace
 }  // namespace soilsweep::dem

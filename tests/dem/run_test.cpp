@@ -103,7 +103,8 @@ TEST(RunCommand, TinyPresetGivesRisingPressureSinkageCurve) {
   std::stringstream ss;
   ss << js.rdbuf();
   for (const char* key : {"porosity", "spheres", "particles", "steps", "dt_s", "wall_s", "sphere_steps_per_s",
-                          "bed_mass_kg", "base_force_after_settle_N", "side_walls_vertical_force_after_settle_N"})
+                          "bed_mass_kg", "base_force_after_settle_N", "side_walls_vertical_force_after_settle_N",
+                          "stages", "at_rest", "balance", "max_overlap_fraction", "p99_overlap_fraction"})
     EXPECT_NE(ss.str().find(std::string("\"") + key + "\""), std::string::npos) << key;
 }
 

@@ -44,6 +44,23 @@ v1::JobResult make_job_result(const std::string& job_key, const dem::Result& r) 
   out.set_reused_bed(r.reused_bed);
   out.set_sphere_steps(r.sphere_steps);
   out.set_sphere_steps_reused(r.sphere_steps_reused);
+  for (const auto& st : r.stages) {
+    auto* o = out.add_stages();
+    o->set_name(st.name);
+    o->set_layer(st.layer);
+    o->set_sim_time_s(st.sim_time_s);
+    o->set_wall_s(st.wall_s);
+    o->set_steps(st.steps);
+    o->set_rest_stage(st.rest_stage);
+    o->set_at_rest(st.at_rest);
+    o->set_mean_ke_j(st.mean_ke_j);
+    o->set_floor_force_n(st.floor_force_n);
+    o->set_side_walls_force_n(st.side_walls_force_n);
+    o->set_bed_weight_n(st.bed_weight_n);
+    o->set_balance(st.balance);
+    o->set_max_overlap_fraction(st.max_overlap_fraction);
+    o->set_p99_overlap_fraction(st.p99_overlap_fraction);
+  }
   auto* tm = out.mutable_timings();
   tm->set_wall_s(r.wall_s);
   tm->set_fill_s(r.fill_s);

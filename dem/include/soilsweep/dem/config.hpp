@@ -53,13 +53,20 @@ struct Material {
 };
 
 // Geometry (box walls, compression plate, bevameter) material and the particle-geometry interaction.
+// PHYSICS.md 14#14: normal law of particle-geometry contacts.
+enum class WallLaw { AsParticles, HertzMindlin };
 struct WallMaterial {
   double shear_modulus_pa = 7e10;         // steel-like
   double poisson_ratio = 0.3;
-  bool same_as_particles = true;          // true: restitution, frictions and EEPA from the particle Material
+  bool same_as_particles = true;          // true: restitution and frictions from the particle Material
   double static_friction = 0.5;           // used when !same_as_particles
   double rolling_friction = 0.0;
   double restitution = 0.5;
+  // Adhesion of the geometry (engine 1.2): by default plates and walls are not adhesive; the
+  // particles' f0 and surface energy stay particle-particle properties, as the paper gives them.
+  bool adhesion_same_as_particles = false; // true: f0 and surface energy from the particle Material (engine 1.1)
+  double pull_off_force_n = 0.0;          // the geometry's own f0 <= 0 N, used when !adhesion_same_as_particles
+  WallLaw law = WallLaw::AsParticles;     // HertzMindlin: elastic, no adhesion, Mindlin tangential stiffness
 };
 
 // Size distribution of the scale factor s on all lengths (PHYSICS.md 8.3): normal(mean, sd),
@@ -95,8 +102,8 @@ struct Bed {
   double compression_speed_m_s = 0.5;     // compression plate speed, down and up
   double fill_height_m = 1.2;             // insertion region height; raised (with a log line) when too small
   double settle_max_time_s = 1.0;         // settle stage time limit
-  double settle_ke_per_particle_j = 1e-6; // settle ends when mean KE per particle falls below
-  bool settle_after_compression = false;  // settle the released bed after each pre-compression
+  double settle_ke_per_particle_j = 1e-6; // rest: mean KE per particle below this, J
+  double rest_balance_tolerance = 0.01;   // rest: |floor + side walls - weight| / weight below this
   std::int64_t particle_count = 0;        // 0 = enough to exceed top_layer_height after settling
   double porosity_region_fraction = 0.5;  // porosity region: central cylinder, diameter = fraction * min(Lx, Ly)
   std::int64_t porosity_samples = 200000; // Monte-Carlo points for the union-volume porosity
@@ -121,7 +128,8 @@ struct Numerics {
   int threads = 1;                        // OpenMP threads; 0 = all cores
   std::uint64_t seed = 1;                 // fill positions, orientations, sizes, porosity samples
   double skin_m = 0.0;                    // neighbour-list skin; 0 = 0.1 * smallest sphere radius
-  double max_overlap_fraction = 0.5;      // blow-up guard: stop when overlap / radius exceeds this
+  double max_overlap_fraction = 1.5;      // instability bound: stop when a contact's overlap / radius exceeds
+                                          // this (PHYSICS.md 3.8: overlaps up to ~r are physics at E* ~ p)
   double max_speed_m_s = 50.0;            // blow-up guard: stop when a particle is faster than this
   // Time step of the penetration stage as a fraction of the Rayleigh time; 0 = the bed's step. The
   // bed (and its reuse key) keeps the preparation step; the plate stage may take a larger one.
@@ -135,6 +143,10 @@ struct Output {
 
 struct Config {
   double gravity_m_s2 = 9.81;             // magnitude, acting along -z
+  // Coarse-graining scale s >= 1 (PHYSICS.md 13.1): the fields below are the nominal (fine) values;
+  // run_bevameter runs coarse_grained(cfg): radii, spacings, skin x s, f0 x s^2, surface energy x s,
+  // settle KE threshold x s^3, fixed particle counts / s^3.
+  double coarse_graining_scale = 1.0;
   Material material;
   WallMaterial wall;
   ParticleTemplate particle;
@@ -144,9 +156,13 @@ struct Config {
   Output output;
 };
 
+// The config the engine runs for cfg's coarse-graining scale (PHYSICS.md 13.1); its scale is 1.
+Config coarse_grained(const Config& cfg);
+
 // Rayleigh time (PHYSICS.md 7) of a sphere of radius r: pi r sqrt(rho/G) / (0.1631 nu + 0.8766).
 double rayleigh_time(double radius_m, const Material& m);
-// The smallest component-sphere radius any particle of cfg can have (capped distribution).
+// The smallest component-sphere radius any particle of cfg can have (capped distribution, coarse-
+// graining scale applied).
 double smallest_sphere_radius(const Config& cfg);
 // Stability limit used by the engine and the spec validator: dt must not exceed
 // 0.5 * Rayleigh time of the smallest capped sphere (over all layer materials).

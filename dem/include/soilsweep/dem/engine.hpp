@@ -62,8 +62,24 @@ struct TraceSample {
   double t_s, plate_z_m, force_n, pressure_pa, sinkage_m;
 };
 
+// One stage of the procedure (PHYSICS.md 13): its cost, whether it ended at rest, and the overlap
+// statistics of its contacts (PHYSICS.md 3.8).
+struct StageReport {
+  std::string name;              // "settle", "compress", "rest after compression", "trim", "penetrate"
+  int layer = 0;                 // bed layer (bottom up)
+  double sim_time_s = 0, wall_s = 0;
+  std::int64_t steps = 0;
+  bool rest_stage = false;       // runs until the bed is at rest (or the time limit)
+  bool at_rest = false;          // the rest criterion was met
+  double mean_ke_j = 0;          // mean KE per particle at the end, J
+  double floor_force_n = 0, side_walls_force_n = 0, bed_weight_n = 0;  // vertical, window means
+  double balance = 0;            // (floor + side walls) / weight - 1
+  double max_overlap_fraction = 0, p99_overlap_fraction = 0;
+};
+
 struct Result {
   std::vector<TraceSample> trace;
+  std::vector<StageReport> stages;  // in the order they ran (a reused bed brings its own)
   double porosity = 0, porosity_stderr = 0, porosity_mass_based = 0;
   std::int64_t spheres = 0, particles = 0, steps = 0;
   double dt_s = 0;

@@ -44,7 +44,7 @@ struct WorldSettings {
   ContactLaw law = ContactLaw::HertzMindlin;
   bool periodic_x = false, periodic_y = false;
   double period_x = 0, period_y = 0;  // domain [0, L) in each periodic direction
-  double max_overlap_fraction = 0.5;  // blow-up guard (overlap / smaller radius)
+  double max_overlap_fraction = 1.5;  // instability bound (overlap / smaller radius), PHYSICS.md 3.8
   double max_speed = 1e30;            // blow-up guard, m/s
 };
 
@@ -64,6 +64,7 @@ struct WorldStats {
   std::int64_t contacts = 0;       // sphere-sphere contacts at the last force evaluation
   std::int64_t wall_contacts = 0;
   double max_overlap_fraction = 0; // at the last force evaluation
+  double peak_overlap_fraction = 0; // largest since the last reset_peak_overlap()
 };
 
 class World {
@@ -129,6 +130,10 @@ class World {
   const ClumpTemplate& body_template(std::size_t b) const { return tmpls_[static_cast<std::size_t>(btmpl_[b])]; }
   double body_scale(std::size_t b) const { return scale_[b]; }
   const WorldStats& stats() const { return stats_; }
+  void reset_peak_overlap() { stats_.peak_overlap_fraction = 0; }
+  // Overlap / smaller radius of every active contact (sphere-sphere and sphere-geometry) in the current
+  // state, appended to `out` (dem/src/overlap_stats.cpp; for statistics, PHYSICS.md 3.8).
+  void contact_overlap_fractions(std::vector<double>& out) const;
   const PairParams& pair_params(int mi, int mj);
   const PairParams& wall_params(int mi);
 
