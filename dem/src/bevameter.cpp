@@ -295,7 +295,8 @@ struct Runner {
   };
   struct StageNumbers {
     std::int64_t layer, steps, rest_stage, at_rest;
-    double sim_time_s, wall_s, mean_ke_j, floor_force_n, side_walls_force_n, bed_weight_n, balance, max_ov, p99_ov;
+    double sim_time_s, wall_s, mean_ke_j, floor_force_n, side_walls_force_n, bed_weight_n, balance, max_ov, p99_ov,
+        plate_lowest_z_m;
   };
   static constexpr char kBedMagic[8] = {'S', 'S', 'W', 'B', 'E', 'D', '0', '2'};
 
@@ -308,7 +309,7 @@ struct Runner {
     for (const StageReport& r : res.stages) {
       const StageNumbers n{r.layer, r.steps, r.rest_stage, r.at_rest, r.sim_time_s, r.wall_s, r.mean_ke_j,
                            r.floor_force_n, r.side_walls_force_n, r.bed_weight_n, r.balance, r.max_overlap_fraction,
-                           r.p99_overlap_fraction};
+                           r.p99_overlap_fraction, r.plate_lowest_z_m};
       const std::uint32_t len = static_cast<std::uint32_t>(r.name.size());
       out.append(reinterpret_cast<const char*>(&len), sizeof len);
       out += r.name;
@@ -354,6 +355,7 @@ struct Runner {
       r.balance = n.balance;
       r.max_overlap_fraction = n.max_ov;
       r.p99_overlap_fraction = n.p99_ov;
+      r.plate_lowest_z_m = n.plate_lowest_z_m;
       stages.push_back(std::move(r));
     }
     w.load_state(bytes.substr(at), what);
@@ -387,6 +389,7 @@ struct Runner {
       advance(std::min(chunk, n - k));
       sample_overlaps();
     }
+    cur.plate_lowest_z_m = w.geometry(comp_g).point.z;
     spdlog::info("compression plate at {:.4f} m ({:.4f} m below the trimmed surface {:.4f} m; started at {:.4f} m)",
                  w.geometry(comp_g).point.z, depth, surface, top);
     w.geometry(comp_g).velocity = {0, 0, speed};

@@ -69,11 +69,15 @@ TEST(Procedure, EveryStageEndsAtRestAndPrecompressionIsFromTheTrimmedSurface) {
       break;
     }
   ASSERT_TRUE(std::isfinite(z_contact)) << "the plate never touched the bed";
-  // From the trimmed surface: the compression plate went down to 0.12 - 0.04 = 0.08 m, so the released
-  // bed (springing back by a few mm) is met below 0.08 m + one radius. Measured from the highest grain
-  // (engine 1.1: top 0.138 m) the plate would have stopped near 0.098 m.
-  EXPECT_LT(z_contact, cfg.bed.top_layer_height_m - cfg.bed.precompression_m + radius);
-  EXPECT_GT(z_contact, cfg.bed.top_layer_height_m - cfg.bed.precompression_m - radius);
+  // From the trimmed surface: the compression plate goes down to 0.12 - 0.04 = 0.08 m (to within one
+  // step of its travel). Measured from the highest grain (engine 1.1: top 0.140 m) it stopped near 0.100 m.
+  const StageReport* c = find_stage(r, "compress");
+  ASSERT_NE(c, nullptr);
+  EXPECT_NEAR(c->plate_lowest_z_m, cfg.bed.top_layer_height_m - cfg.bed.precompression_m,
+              cfg.bed.compression_speed_m_s * r.dt_s);
+  // The released cohesionless bed springs back (elastic overlaps up to ~0.8 r recover), but stays below
+  // the trimmed surface.
+  EXPECT_LT(z_contact, cfg.bed.top_layer_height_m);
 
   // Overlap statistics: p99 <= max <= the instability bound, and compression raises the overlaps.
   const StageReport* settle = find_stage(r, "settle");
@@ -183,12 +187,12 @@ TEST(OverlapGuard, OnlyAnInstabilityStopsARun) {
     }
     return peak;
   };
-  // Hertz with E* = 6.7 MPa: an approach at 2 x 14 m/s compresses the pair to ~0.95 r and rebounds
-  const double peak = collide(14, 1.5);
+  // Hertz with E* = 6.7 MPa: an approach at 2 x 20 m/s compresses the pair to ~r and rebounds
+  const double peak = collide(20, 1.5);
   EXPECT_GT(peak, 0.9);  // engine 1.1 stopped here
   EXPECT_LT(peak, 1.5);
   try {
-    collide(14, 0.5);
+    collide(20, 0.5);
     FAIL() << "an overlap beyond the bound did not stop the run";
   } catch (const Error& e) {
     const std::string m = e.what();
@@ -236,7 +240,7 @@ TEST(CoarseGraining, ScalesByThakurRules) {
   EXPECT_EQ(g.material.density_kg_m3, c.material.density_kg_m3);
   EXPECT_EQ(g.bed.box_length_x_m, c.bed.box_length_x_m);
   EXPECT_EQ(g.bevameter.diameter_m, c.bevameter.diameter_m);
-  EXPECT_EQ(max_stable_time_step(g), max_stable_time_step(c));
+  EXPECT_NEAR(max_stable_time_step(g) / max_stable_time_step(c), 1.0, 1e-14);
   c.coarse_graining_scale = 0.5;
   EXPECT_THROW(validate(c), Error);
 }

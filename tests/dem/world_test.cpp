@@ -81,8 +81,9 @@ TEST(World, BlowUpNamesStepAndParticle) {
   World w(ws);
   const int mat = w.add_material(Material{});
   const int t = w.add_template(make_template(Shape::SingleSphere, 0.01, 0, 2500));
-  w.add_body(t, 1.0, mat, {-0.011, 0, 0}, {}, {30, 0, 0});
-  w.add_body(t, 1.0, mat, {0.011, 0, 0}, {}, {-30, 0, 0});
+  // 60 m/s each at dt = 2e-4 s: the spheres pass through each other within one step (overlap > 1.5 r)
+  w.add_body(t, 1.0, mat, {-0.011, 0, 0}, {}, {60, 0, 0});
+  w.add_body(t, 1.0, mat, {0.011, 0, 0}, {}, {-60, 0, 0});
   try {
     w.step(100);
     FAIL() << "no blow-up detected";

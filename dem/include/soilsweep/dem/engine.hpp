@@ -75,6 +75,7 @@ struct StageReport {
   double floor_force_n = 0, side_walls_force_n = 0, bed_weight_n = 0;  // vertical, window means
   double balance = 0;            // (floor + side walls) / weight - 1
   double max_overlap_fraction = 0, p99_overlap_fraction = 0;
+  double plate_lowest_z_m = 0;   // compress: lowest position of the compression plate, m
 };
 
 struct Result {
