@@ -26,6 +26,9 @@ void add_scheduler_tuning(CLI::App* cmd, scheduler::Config& c) {
       ->default_val(c.max_deterministic_failures);
   cmd->add_option("--stop-wait", c.stop_wait_s, "On SIGTERM, wait this long for results of held leases, s")
       ->default_val(c.stop_wait_s);
+  cmd->add_option("--resume-grace", c.resume_grace_s,
+                  "At start, keep a lease from a previous run at most this long for its worker to re-adopt, s")
+      ->default_val(c.resume_grace_s);
   cmd->add_option("--linger-ms", c.linger_ms, "Socket linger on close, ms")->default_val(c.linger_ms);
   cmd->add_option("--max-message-bytes", c.max_message_bytes, "Largest accepted frame (ZMQ_MAXMSGSIZE), bytes")
       ->default_val(c.max_message_bytes);
@@ -52,6 +55,11 @@ void register_scheduler(CLI::App& app) {
                   "CURVE key pair of the scheduler (.key_secret from 'soilsweep keygen'); needs --curve-allow");
   cmd->add_option("--curve-allow", a->cfg.curve_allow_dir,
                   "Directory of the *.key public keys of admitted workers and clients; needs --curve-secret");
+  cmd->add_option("--endpoints-file", a->cfg.endpoints_file,
+                  "After binding, write the endpoints peers connect to here ('worker tcp://HOST:PORT', 'client ...'); "
+                  "with --bind tcp://*:0 the ports are chosen by the system");
+  cmd->add_option("--advertise-host", a->cfg.advertise_host,
+                  "HOST written to --endpoints-file for a wildcard bind (default: this host's name)");
   add_scheduler_tuning(cmd, a->cfg);
   cmd->add_option("--log-level", a->log_level, "trace, debug, info, warn, error, off")->default_val(a->log_level);
   cmd->callback([a] {
@@ -67,6 +75,13 @@ void register_scheduler(CLI::App& app) {
       throw ExitCode{fail(e.what())};
     }
     b->run(service::stop_requested());
+    // The exit status says whether the sweep finished (batch scripts pass it on to the cluster engine).
+    const std::int64_t left = b->unfinished_jobs();
+    if (left > 0) {
+      spdlog::warn("scheduler: stopped with {} job(s) of active sweeps still queued or running (exit {})", left,
+                   service::kExitUnfinished);
+      throw ExitCode{service::kExitUnfinished};
+    }
   });
 }
 

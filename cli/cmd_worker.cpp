@@ -49,6 +49,10 @@ void register_worker(CLI::App& app) {
   cmd->add_option("--reconnect-max", o.reconnect_max_s, "Largest reconnect back-off, s")->default_val(o.reconnect_max_s);
   cmd->add_option("--resend", o.result_resend_s, "Re-send an unacknowledged result after, s")
       ->default_val(o.result_resend_s);
+  cmd->add_option("--give-up-after", o.give_up_after_s,
+                  "Exit 75 after this long without a word from the scheduler, holding no running job (0 = never), s")
+      ->default_val(o.give_up_after_s)
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--linger-ms", o.linger_ms, "Socket linger on close, ms")->default_val(o.linger_ms);
   cmd->add_option("--log-level", a->log_level, "trace, debug, info, warn, error, off")->default_val(a->log_level);
   add_curve_client_options(cmd, a->keys);

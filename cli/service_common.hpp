@@ -35,6 +35,10 @@ inline constexpr const char* kDefaultClientBind = "tcp://*:5556";
 inline constexpr const char* kDefaultWorkerConnect = "tcp://127.0.0.1:5555";
 inline constexpr const char* kDefaultScheduler = "tcp://127.0.0.1:5556";
 
+// Exit statuses the batch scripts act on (deploy/slurm, docs/operations.md).
+inline constexpr int kExitUnfinished = 3;       // scheduler: stopped with jobs of active sweeps left
+// (the worker's, 75 after --give-up-after, is worker::kExitSchedulerLost)
+
 // Logs go to stderr (stdout carries the command's output), at `level` (trace..off).
 inline void setup_logging(const std::string& level) {
   auto logger = spdlog::stderr_color_mt("soilsweep");

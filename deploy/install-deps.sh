@@ -1,6 +1,16 @@
 #!/usr/bin/env bash
 # Installs every build and run dependency of soilsweep from Debian 12 packages. Idempotent.
+#   deploy/install-deps.sh               build, run and test dependencies
+#   deploy/install-deps.sh --with-slurm  also slurm-wlm and munge, for the Slurm test
+#                                        (tests/deploy/slurm_test.sh; it starts its own daemons)
 set -euo pipefail
+with_slurm=
+for arg in "$@"; do
+  case $arg in
+    --with-slurm) with_slurm=1 ;;
+    *) echo "install-deps.sh: unknown option '$arg' (known: --with-slurm)" >&2; exit 2 ;;
+  esac
+done
 if [ "$(id -u)" -ne 0 ]; then
   echo "install-deps.sh: must run as root (try: sudo $0)" >&2
   exit 1
@@ -18,6 +28,9 @@ PACKAGES=(
   gnuplot-nox                     # soilsweep plot
   python3-yaml                    # manifest checks in the tests
 )
+if [ -n "$with_slurm" ]; then
+  PACKAGES+=(slurm-wlm munge iproute2)   # slurmctld/slurmd/srun, its authentication, ss(8)
+fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

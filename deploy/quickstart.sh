@@ -9,10 +9,14 @@ cd "$here"
 mode=${1:-}
 case "$mode" in sweep|test) ;; *) echo "usage: deploy/quickstart.sh sweep|test" >&2; exit 2 ;; esac
 
+# The test mode also installs Slurm: the Slurm test (ctest label slurm) runs the deploy/slurm scripts
+# on a one-node cluster it starts itself.
+deps_args=()
+[ "$mode" = test ] && deps_args=(--with-slurm)
 if [ "$(id -u)" -eq 0 ]; then
-  deploy/install-deps.sh
+  deploy/install-deps.sh "${deps_args[@]}"
 elif command -v sudo >/dev/null 2>&1; then
-  sudo deploy/install-deps.sh
+  sudo deploy/install-deps.sh "${deps_args[@]}"
 else
   echo "quickstart.sh: need root (or sudo) to install the Debian packages; run deploy/install-deps.sh as root" >&2
   exit 1

@@ -2,11 +2,14 @@
 #include "soilsweep/scheduler/broker.hpp"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 #include <zmq_addon.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <vector>
 
 #include "soilsweep/proto/protocol.hpp"
@@ -21,6 +24,13 @@ std::string last_endpoint(zmq::socket_t& s) { return s.get(zmq::sockopt::last_en
 std::string connectable(std::string ep) {
   const std::string any = "tcp://0.0.0.0:";
   if (ep.rfind(any, 0) == 0) ep = "tcp://127.0.0.1:" + ep.substr(any.size());
+  return ep;
+}
+
+// "tcp://0.0.0.0:5555" -> "tcp://HOST:5555" for peers on other hosts; a specific address is kept.
+std::string advertised(std::string ep, const std::string& host) {
+  const std::string any = "tcp://0.0.0.0:";
+  if (ep.rfind(any, 0) == 0) ep = "tcp://" + host + ":" + ep.substr(any.size());
   return ep;
 }
 
@@ -72,14 +82,60 @@ Broker::Broker(Config cfg, const Clock& clock)
   } catch (const zmq::error_t& e) {
     throw std::runtime_error("--client-bind " + cfg_.client_endpoint + ": " + e.what());
   }
-  worker_ep_ = connectable(last_endpoint(workers_sock_));
-  client_ep_ = connectable(last_endpoint(clients_sock_));
+  const std::string worker_bound = last_endpoint(workers_sock_), client_bound = last_endpoint(clients_sock_);
+  worker_ep_ = connectable(worker_bound);
+  client_ep_ = connectable(client_bound);
   started_ = clock_.now_s();
-  // Leases held when a previous scheduler stopped stay valid until they expire; workers that still
-  // run them re-adopt them with their next heartbeat.
-  const auto held = db::jobs_in_state(db_, db::JobState::Leased);
-  spdlog::info("scheduler: database {} (schema {}), {} queued, {} leased from before; workers on {}, clients on {}",
-               cfg_.db_path, db_.user_version(), book_.queued(), held.size(), worker_ep_, client_ep_);
+  // Leases held when a previous scheduler stopped stay valid for resume_grace_s at most (or until
+  // they expire, if sooner); workers that still run them re-adopt them with their next heartbeat,
+  // the others' jobs are re-queued then.
+  auto held = db::jobs_in_state(db_, db::JobState::Leased);
+  {
+    db::Transaction tx(db_);
+    for (auto& j : held) {
+      if (j.lease_expiry <= started_ + cfg_.resume_grace_s) continue;
+      j.lease_expiry = started_ + cfg_.resume_grace_s;
+      db::write_job(db_, j);
+    }
+    tx.commit();
+  }
+  spdlog::info("scheduler: database {} (schema {}), {} queued, {} leased from before (re-queued unless re-adopted "
+               "within {:.0f} s); workers on {}, clients on {}",
+               cfg_.db_path, db_.user_version(), book_.queued(), held.size(), cfg_.resume_grace_s, worker_bound,
+               client_bound);
+  if (!cfg_.endpoints_file.empty()) write_endpoints_file();
+}
+
+void Broker::write_endpoints_file() {
+  std::string host = cfg_.advertise_host;
+  if (host.empty()) {
+    char buf[256] = {};
+    gethostname(buf, sizeof buf - 1);
+    host = buf;
+  }
+  const std::string tmp = cfg_.endpoints_file + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << "worker " << advertised(last_endpoint(workers_sock_), host) << "\n"
+      << "client " << advertised(last_endpoint(clients_sock_), host) << "\n";
+    if (!f.flush()) throw std::runtime_error("--endpoints-file " + cfg_.endpoints_file + ": cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), cfg_.endpoints_file.c_str()) != 0)
+    throw std::runtime_error("--endpoints-file " + cfg_.endpoints_file + ": cannot rename " + tmp);
+}
+
+std::int64_t Broker::orphan_leases() {
+  std::int64_t n = 0;
+  for (const auto& j : db::jobs_in_state(db_, db::JobState::Leased))
+    if (workers_.count(j.worker_id) == 0) ++n;
+  return n;
+}
+
+std::int64_t Broker::unfinished_jobs() {
+  std::int64_t n = 0;
+  for (const auto& c : book_.counts())
+    if (c.state == "active") n += c.queued + c.leased;
+  return n;
 }
 
 Broker::~Broker() = default;
@@ -326,7 +382,9 @@ void Broker::tick() {
     }
   }
   v1::SchedulerMessage hb;
-  hb.mutable_heartbeat()->set_queued_jobs(book_.queued());
+  // A lease whose worker is gone comes back to the queue after its grace: counted as queued, so that
+  // `worker --until-empty` stays for it instead of leaving a job nobody will run.
+  hb.mutable_heartbeat()->set_queued_jobs(book_.queued() + orphan_leases());
   hb.mutable_heartbeat()->set_stopping(stopping_);
   for (auto& [id, w] : workers_) send_worker(w.routing_id, hb);
   if (hb.heartbeat().queued_jobs() > 0) queue_may_have_work_ = true;

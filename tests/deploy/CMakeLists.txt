@@ -11,3 +11,10 @@ target_link_libraries(deploy_tests PRIVATE soilsweep_flags soilsweep_scheduler s
 target_compile_definitions(deploy_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(deploy_tests soilsweep)
 gtest_discover_tests(deploy_tests DISCOVERY_TIMEOUT 60)
+
+# Both deploy/slurm forms on a real one-node Slurm started by the test (drain, time limit, cancelled
+# and killed workers, a cancelled host task). Needs root (slurmd); installs slurm-wlm and munge through
+# deploy/install-deps.sh --with-slurm when they are missing; exit 77 = skipped (not root).
+add_test(NAME slurm_forms
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:soilsweep> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_forms PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)

@@ -14,6 +14,7 @@ gtest_discover_tests(test_service_units DISCOVERY_TIMEOUT 60 PROPERTIES LABELS s
 add_executable(test_service_processes
   test_service.cpp
   test_faults.cpp
+  test_resume.cpp
 )
 target_link_libraries(test_service_processes PRIVATE soilsweep_scheduler soilsweep_worker soilsweep_db
                       soilsweep_spec soilsweep_flags GTest::gtest_main spdlog::spdlog)

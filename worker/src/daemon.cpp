@@ -72,6 +72,8 @@ class Daemon {
                  id_, opt_.slots, opt_.threads, runner_.engine_version(), spool_.dir(), outgoing_.size(),
                  opt_.endpoint);
     connect();
+    last_contact_ = mono_s();
+    int rc = 0;
     for (;;) {
       const int sig = term_signals.load();
       if (sig > handled_signals_) {
@@ -97,6 +99,12 @@ class Daemon {
         break;
       }
       const double now = mono_s();
+      if (opt_.give_up_after_s > 0 && now - last_contact_ > opt_.give_up_after_s && running_.empty()) {
+        spdlog::warn("worker {}: no word from the scheduler at {} for {:.1f} s; giving up (exit {})", id_, opt_.endpoint,
+                     now - last_contact_, kExitSchedulerLost);
+        rc = kExitSchedulerLost;
+        break;
+      }
       if (now >= next_heartbeat_) {
         send_heartbeat();
         resend_due(now);
@@ -125,7 +133,7 @@ class Daemon {
       if (item.revents & ZMQ_POLLIN) receive_all();
     }
     v1::WorkerMessage bye;
-    bye.mutable_goodbye()->set_reason(terminating_ ? "stopped" : draining_ ? "drained" : "queue empty");
+    bye.mutable_goodbye()->set_reason(rc ? "scheduler lost" : terminating_ ? "stopped" : draining_ ? "drained" : "queue empty");
     send(bye);
     if (!outgoing_.empty()) {
       spdlog::warn("worker {}: {} unacknowledged result(s) stay in {} and are re-sent by the next worker on it", id_,
@@ -133,7 +141,7 @@ class Daemon {
     }
     sock_->close();  // waits up to linger_ms for queued messages
     spdlog::info("worker {}: stopped", id_);
-    return 0;
+    return rc;
   }
 
  private:
@@ -324,6 +332,7 @@ class Daemon {
         continue;
       }
       last_heard_ = mono_s();
+      last_contact_ = last_heard_;
       backoff_ = opt_.reconnect_initial_s;
       handle(m);
     }
@@ -399,6 +408,7 @@ class Daemon {
   std::map<std::string, std::unique_ptr<Running>> running_;
   std::map<std::string, Outgoing> outgoing_;
   double last_heard_ = 0;
+  double last_contact_ = 0;  // last message received (connect() does not reset it)
   double next_heartbeat_ = 0;
   double backoff_;
   int idle_beats_ = 0;

@@ -39,6 +39,10 @@ class Broker {
   // and expire or are re-adopted after a restart).
   void run(const std::atomic<bool>& stop);
 
+  // Jobs of active sweeps still queued or leased: 0 = every submitted sweep has finished (the
+  // `scheduler` command's exit status says which).
+  std::int64_t unfinished_jobs();
+
   static const Clock& default_clock();
 
  private:
@@ -68,6 +72,8 @@ class Broker {
   void send_worker(const std::string& rid, const v1::SchedulerMessage& m);
   void release(Worker& w, const std::string& job_key);
   v1::StatusReply status(const std::string& sweep_name);
+  std::int64_t orphan_leases();  // leased jobs whose worker is not connected (they return to the queue)
+  void write_endpoints_file();
 
   Config cfg_;
   const Clock& clock_;

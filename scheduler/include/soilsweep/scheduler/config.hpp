@@ -15,6 +15,10 @@ inline constexpr int kDefaultMaxAttempts = 3;              // leases per job (ha
 inline constexpr int kDefaultMaxDeterministicFailures = 2; // reported simulation failures before `failed`
 inline constexpr double kDefaultStopWaitS = 10.0;          // SIGTERM: wait this long for in-flight results
 inline constexpr int kDefaultLingerMs = 1000;              // finite linger on every socket
+// At start, a lease from a previous run is kept at most this long for its worker to come back (a
+// live worker re-adopts it with its first heartbeat, within a few heartbeats of reconnecting); then
+// the job is re-queued. Shorter than the lease grace: a restart usually means those workers are gone.
+inline constexpr double kDefaultResumeGraceS = 15.0;
 
 struct Config {
   std::string db_path;
@@ -27,6 +31,9 @@ struct Config {
   int max_attempts = kDefaultMaxAttempts;
   int max_deterministic_failures = kDefaultMaxDeterministicFailures;
   double stop_wait_s = kDefaultStopWaitS;
+  double resume_grace_s = kDefaultResumeGraceS;
+  std::string endpoints_file;  // written after binding: "worker tcp://HOST:PORT" and "client ..." lines
+  std::string advertise_host;  // HOST in endpoints_file for a wildcard bind (empty = this host's name)
   int linger_ms = kDefaultLingerMs;
   std::int64_t max_message_bytes = protocol::kDefaultMaxMessageBytes;
   int db_busy_timeout_ms = 10000;

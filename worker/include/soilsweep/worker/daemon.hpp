@@ -20,6 +20,9 @@ inline constexpr double kDefaultReconnectInitialS = 1.0;   // first back-off
 inline constexpr double kDefaultReconnectMaxS = 32.0;      // back-off doubles up to this
 inline constexpr double kDefaultResultResendS = 5.0;       // re-send an unacknowledged result after this
 inline constexpr int kDefaultLingerMs = 1000;
+// Exit status after give_up_after_s without a word from the scheduler (EX_TEMPFAIL): the scheduler
+// moved or is gone; a wrapper looks up its new address and starts the worker again.
+inline constexpr int kExitSchedulerLost = 75;
 
 struct Options {
   std::string endpoint;        // tcp://HOST:PORT of the scheduler's worker socket
@@ -34,6 +37,7 @@ struct Options {
   double reconnect_initial_s = kDefaultReconnectInitialS;
   double reconnect_max_s = kDefaultReconnectMaxS;
   double result_resend_s = kDefaultResultResendS;
+  double give_up_after_s = 0;  // > 0: exit kExitSchedulerLost after this long unheard and holding no running job
   int linger_ms = kDefaultLingerMs;
   std::int64_t max_message_bytes = protocol::kDefaultMaxMessageBytes;
   scheduler::curve::ClientKeys curve;  // CURVE keys (deploy issue); default = plain socket
