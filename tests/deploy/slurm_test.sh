@@ -6,9 +6,10 @@
 #      job mid-sweep (FAILED, exit 3: unfinished), resubmitted (COMPLETED, 8 results)
 #   B  one allocation, SOILSWEEP_KEYS=none: the time limit's warning signal mid-job (the job's exit
 #      says unfinished, or TIMEOUT), resubmitted (COMPLETED, 8 results)
-#   C  job array of 4 tasks: scancel of one worker task (CANCELLED), kill -9 of another task's worker
-#      process (that task FAILED), the host task cancelled while workers run (CANCELLED): the last
-#      task takes over the scheduler and finishes the sweep (COMPLETED, 8 results)
+#   C  job array of 4 tasks: scancel of one worker task (CANCELLED), the host task cancelled while
+#      workers run (CANCELLED, exit 3): another task takes over the scheduler; kill -9 of the last
+#      worker task's worker process (that task FAILED 137): the new host runs its job once the
+#      lease expires and finishes the sweep (COMPLETED, 8 results)
 #   D  a late array task while the run directory's lock is held: it retries, finds the sweep
 #      complete and exits 0 without recomputing anything
 #   E  missing keys: the job fails at once (exit 2) naming the missing file
@@ -185,13 +186,14 @@ c_host=$(ls "$work/C/logs/" | sed -n "s/^scheduler-${c}_\([0-9]*\)\.log$/\1/p" |
 c_workers=()
 for k in 0 1 2 3; do [ "$k" = "$c_host" ] || c_workers+=("$k"); done
 echo "slurm_test: C host task ${c}_$c_host, workers ${c_workers[*]/#/${c}_}"
-# C (c) scancel of one worker task and (d) kill -9 of another's worker, each while it holds a lease
+# C (c): scancel of one worker task while it holds a lease; (e): the host task cancelled while
+# another worker task runs a job
 wc1=${c_workers[0]} wc2=${c_workers[1]} wc3=${c_workers[2]}
 if wait_for "$EVENT_S" "C: task $wc1 holds a lease" holds_lease "$work/C" "$node-${c}_$wc1"; then
   scancel "${c}_$wc1"
 fi
 if wait_for "$EVENT_S" "C: task $wc2 holds a lease" holds_lease "$work/C" "$node-${c}_$wc2"; then
-  kill -9 "$(worker_pid "$node-${c}_$wc2")"
+  scancel "${c}_$c_host"
 fi
 wait_end "$a1"
 expect_state "$a1" "A (a) scancel --signal=TERM mid-sweep" "FAILED 3:0"
@@ -201,9 +203,16 @@ unfinished_kept "$r" 1 && ok "A: '$r' (results distinct jobs done leased): hande
   || fail "A: after the drain (results distinct jobs done leased): '$r'"
 expect_clean "A after the drain" "$ra" "$a1"
 a2=$(submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
-# C (e): the host task is cancelled while the last worker task runs a job
-if wait_for "$EVENT_S" "C: task $wc3 holds a lease" holds_lease "$work/C" "$node-${c}_$wc3"; then
-  scancel "${c}_$c_host"
+# C: task wc2 or wc3 takes over the scheduler (a second scheduler log); (d) kill -9 of the other's
+# worker while it holds a lease: the new host's own worker must run that job once its lease expires
+new_host() { ls "$work/C/logs/" | sed -n "s/^scheduler-${c}_\([0-9]*\)\.log$/\1/p" | grep -vx "$c_host" | head -n 1; }
+wait_for "$EVENT_S" "C: a task took over the scheduler" eval '[ -n "$(new_host)" ]' || true
+c_host2=$(new_host)
+c_lost=$wc2
+[ "$c_host2" = "$wc2" ] && c_lost=$wc3
+echo "slurm_test: C task ${c}_$c_host2 took over; killing the worker of ${c}_$c_lost"
+if wait_for "$EVENT_S" "C: task $c_lost holds a lease" holds_lease "$work/C" "$node-${c}_$c_lost"; then
+  kill -9 "$(worker_pid "$node-${c}_$c_lost")"
 fi
 wait_end "$b1"
 expect_state "$b1" "B (b) time limit mid-job" "FAILED 3:0|TIMEOUT 0:[0-9]+"
@@ -222,14 +231,16 @@ expect_clean "A" "$ra" "$a1" "$a2"
 expect_state "$b2" "B resubmitted" "COMPLETED 0:0"
 expect_results "$work/B" "B (b)"
 expect_clean "B" "$work/B" "$b1" "$b2"
-expect_state "${c}_$wc1" "C (c) scancel of a worker task" "CANCELLED 0:15"
-expect_state "${c}_$wc2" "C (d) kill -9 of a worker" "FAILED 137:0"
-expect_state "${c}_$c_host" "C (e) host task cancelled" "CANCELLED 0:15"
-expect_state "${c}_$wc3" "C: the last task took over and finished" "COMPLETED 0:0"
-grep -q "hosting the scheduler" "$work/C/job-${c}_$wc3.out" \
-  && ok "C: task $wc3 took over the scheduler" || fail "C: task $wc3 did not host: $(cat "$work/C/job-${c}_$wc3.out")"
+expect_state "${c}_$wc1" "C (c) scancel of a worker task (its trap ran: 143)" "CANCELLED 143:0"
+expect_state "${c}_$c_host" "C (e) host task cancelled (it said: unfinished)" "CANCELLED 3:0"
+expect_state "${c}_$c_lost" "C (d) kill -9 of a worker" "FAILED 137:0"
+expect_state "${c}_$c_host2" "C: the task that took over finished the sweep" "COMPLETED 0:0"
 grep -q "stopped with the sweep unfinished" "$work/C/job-${c}_$c_host.out" \
   && ok "C: the cancelled host stopped its scheduler and backed up" || fail "C: host output: $(cat "$work/C/job-${c}_$c_host.out")"
+grep -q "lease expired: no heartbeat from worker $node-${c}_$c_lost" "$work/C/logs/scheduler-${c}_$c_host2.log" \
+  && grep -q "stored (from $node-${c}_$c_host2)" "$work/C/logs/scheduler-${c}_$c_host2.log" \
+  && ok "C: the killed worker's job was re-queued; the new host's worker ran jobs" \
+  || fail "C: no lease expiry of $node-${c}_$c_lost in $work/C/logs/scheduler-${c}_$c_host2.log"
 expect_results "$work/C" "C (c, d, e)"
 expect_clean "C" "$work/C" "$c"
 
