@@ -106,13 +106,13 @@ finish() {  # EXIT: drain the workers, stop the scheduler, back up; the exit sta
   fi
   if [ -n "$sched_pid" ]; then
     [ "$(cat "$addr_file" 2>/dev/null)" = "$(cat "$local_dir/endpoints" 2>/dev/null)" ] && rm -f "$addr_file"
-    [ -n "$client_ep" ] && "$bin" status "$sweep" --scheduler "$client_ep" --timeout "$ROUND_TRIP_S" "${client_curve[@]}"
+    [ -n "$client_ep" ] && "$bin" status --scheduler "$client_ep" --timeout "$ROUND_TRIP_S" "${client_curve[@]}"
     kill -TERM "$sched_pid"
     wait "$sched_pid"
     sched_rc=$?
     if [ ! -e "$db" ] || backup; then
       rm -rf "$local_dir"
-      say "results in $shared_db (query: $bin query --db $shared_db)"
+      [ -e "$shared_db" ] && say "results in $shared_db (query: $bin query --db $shared_db)"
     else
       echo "soilsweep-sweep: backup to $shared_db failed; the database stays in $local_dir on $(hostname)" >&2
       [ "$sched_rc" -ne 0 ] || sched_rc=1

@@ -12,7 +12,8 @@
 #      lease expires and finishes the sweep (COMPLETED, 8 results)
 #   D  a late array task while the run directory's lock is held: it retries, finds the sweep
 #      complete and exits 0 without recomputing anything
-#   E  missing keys: the job fails at once (exit 2) naming the missing file
+#   E  missing keys: the job fails at once (exit 2) naming the missing file; a job whose submit fails
+#      after the scheduler started (exit 2, submit's) leaves no scheduler behind
 # After every job: no soilsweep process and no scheduler port left behind; at the end the daemons
 # are stopped by PID. A, B and C run side by side.
 # Usage: slurm_test.sh SOILSWEEP_BIN SOURCE_DIR   (root: it installs slurm-wlm and munge if missing)
@@ -162,6 +163,15 @@ grep -q "soilsweep-run/keys/scheduler.key_secret missing; run deploy/slurm/make-
   && grep -q "keys/scheduler.key_secret missing" "$work/E/job-${e2}_0.out" \
   && ok "E: the missing key file is named" || fail "E: no 'missing' line: $(cat "$work"/E/job-*.out)"
 
+# --- E: a job that fails after its scheduler started (the sweep file does not exist) stops it: no
+# scheduler outlives the job, no port stays taken (point 8)
+e3=$(cd "$work/E" && SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/E/nokeys sbatch --parsable --output="$work/E/job-%j.out" \
+  --ntasks=1 --cpus-per-task=1 "$src/deploy/slurm/soilsweep-sweep.sbatch" "$work/E/no-such-sweep.textproto")
+wait_end "$e3"
+expect_state "$e3" "E submit failed after the scheduler started (submit's exit)" "FAILED 2:0"
+grep -q "scheduler on $node" "$work/E/job-$e3.out" && ok "E: the scheduler had started" || fail "E: $(cat "$work/E/job-$e3.out")"
+expect_clean "E" "$work/E" "$e1" "$e2" "$e3"
+
 # --- A, B, C side by side -----------------------------------------------------------------------
 mkdir -p "$work/A" "$work/B" "$work/C"
 # A: keys made where the docs say (the scripts' default: $SLURM_SUBMIT_DIR/soilsweep-run/keys)
@@ -226,6 +236,8 @@ b2=$(SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=2
 
 wait_end "$a2" "$b2" "${c}_0" "${c}_1" "${c}_2" "${c}_3"
 expect_state "$a2" "A resubmitted" "COMPLETED 0:0"
+spools=$(grep -ho "spool [^ ]*" "$ra"/logs/worker-"$a2"-*.log | sort -u | wc -l)
+[ "$spools" = 2 ] && ok "A: one spool per worker task" || fail "A: $spools distinct spools for 2 worker tasks"
 expect_results "$ra" "A (a)"
 expect_clean "A" "$ra" "$a1" "$a2"
 expect_state "$b2" "B resubmitted" "COMPLETED 0:0"
