@@ -73,6 +73,7 @@ if [ "$keys" != none ]; then
 fi
 
 is_host=
+submitted=
 sched_pid=
 worker_pid=
 nap_pid=
@@ -128,8 +129,15 @@ finish() {  # EXIT: the worker hands back, the host stops its scheduler and back
       [ "$sched_rc" -ne 0 ] || sched_rc=1
     fi
   fi
-  # A script error wins; otherwise the host's scheduler's word (0 finished, 3 not).
-  if [ "$rc" -ne 0 ] && [ "$rc" -ne 143 ] || [ -z "$sched_rc" ]; then sched_rc=$rc; fi
+  # A script error wins; a host stopped (signal) before the sweep was submitted = unfinished; a host
+  # otherwise has its scheduler's word (0 finished, 3 not); a worker task its own status.
+  if [ "$rc" -ne 0 ] && [ "$rc" -ne 143 ]; then
+    sched_rc=$rc
+  elif [ -n "$is_host" ] && [ -z "$submitted" ]; then
+    sched_rc=3
+  elif [ -z "$sched_rc" ]; then
+    sched_rc=$rc
+  fi
   case $sched_rc in
     0) say "done${is_host:+: the sweep finished; results in $shared_db}" ;;
     3) say "stopped with the sweep unfinished: submit the array again to resume" ;;
@@ -159,6 +167,7 @@ host() {  # this task holds the lock: run the scheduler, submit, work until the 
   # Idempotent: a re-submission reuses stored results and queues only what is missing. Published
   # after it, so that no task's worker sees an empty queue before the sweep is in.
   "$bin" submit "$sweep" --scheduler "$client_ep" "${client_curve[@]}"
+  submitted=1
   cp "$local_dir/endpoints" "$addr_file.tmp" && mv "$addr_file.tmp" "$addr_file"
   say "hosting the scheduler on $(hostname): workers $worker_ep, clients $client_ep (also in $addr_file)"
   local next_backup=$((SECONDS + BACKUP_EVERY_S)) state

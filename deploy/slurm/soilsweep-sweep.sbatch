@@ -81,6 +81,7 @@ sched_pid=
 workers_pid=
 nap_pid=
 client_ep=
+submitted=
 nap() {  # nap SECONDS: sleep with the traps live (a foreground sleep would defer them)
   sleep "$1" &
   nap_pid=$!
@@ -118,8 +119,13 @@ finish() {  # EXIT: drain the workers, stop the scheduler, back up; the exit sta
       [ "$sched_rc" -ne 0 ] || sched_rc=1
     fi
   fi
-  # A script error before or around the sweep wins; otherwise the scheduler's word (0 finished, 3 not).
-  if [ "$rc" -ne 0 ] && [ "$rc" -ne 143 ] || [ -z "$sched_rc" ]; then sched_rc=$rc; fi
+  # A script error wins; stopped (signal) before the sweep was submitted = unfinished; otherwise the
+  # scheduler's word (0 finished, 3 not).
+  if [ "$rc" -ne 0 ] && [ "$rc" -ne 143 ]; then
+    sched_rc=$rc
+  elif [ -z "$submitted" ]; then
+    sched_rc=3
+  fi
   case $sched_rc in
     0) say "the sweep finished" ;;
     3) say "stopped with the sweep unfinished: submit again to resume" ;;
@@ -152,6 +158,7 @@ say "scheduler on $(hostname): workers $worker_ep, clients $client_ep (also in $
 
 # Submitting again after an interrupted run is safe: stored results are reused, not recomputed.
 "$bin" submit "$sweep" --scheduler "$client_ep" "${client_curve[@]}"
+submitted=1
 
 # One worker per task, each with its own spool; each leaves when nothing is queued and it holds
 # nothing (a lease of a lost worker counts as queued until it returns to the queue).

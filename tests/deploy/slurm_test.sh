@@ -103,7 +103,7 @@ holds_lease() { sched_status "$1" | grep -q "^  $2: 1/1 busy"; }  # holds_lease 
 results() {  # "results distinct-jobs jobs done-jobs leased-jobs" in RUN's shared database copy
   sqlite3 "file:$1/soils.db?mode=ro" "SELECT (SELECT count(*) FROM results), (SELECT count(DISTINCT job_id) FROM results),
     (SELECT count(*) FROM jobs), (SELECT count(*) FROM jobs WHERE state = 'done'),
-    (SELECT count(*) FROM jobs WHERE state = 'leased')" 2>/dev/null | tr '|' ' '
+    (SELECT count(*) FROM jobs WHERE state = 'leased')" 2>/dev/null | tr '|' ' ' || true
 }
 unfinished_kept() {  # unfinished_kept "R D J DONE LEASED" MIN: MIN..7 results, one per done job, none leased
   local n d j dn l
@@ -177,9 +177,10 @@ mkdir -p "$work/A" "$work/B" "$work/C"
 # A: keys made where the docs say (the scripts' default: $SLURM_SUBMIT_DIR/soilsweep-run/keys)
 (cd "$work/A" && "$src/deploy/slurm/make-keys.sh" soilsweep-run/keys "$bin" >/dev/null)
 a1=$(submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
-# B: no keys, one worker, a one-minute limit whose warning (B:TERM, sent when 50 s are left) comes mid-sweep
+# B: no keys, one worker, a one-minute limit whose warning (B:TERM when 59 s are left) comes at
+# slurmctld's next time-limit check, within its 30 s period: mid-sweep (one worker needs longer)
 b1=$(SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=1 --cpus-per-task=1 --time=1 \
-  --signal=B:TERM@50)
+  --signal=B:TERM@59)
 # C: an array of 4 one-CPU tasks with keys of its own
 "$src/deploy/slurm/make-keys.sh" "$work/C/keys" "$bin" >/dev/null
 c=$(SOILSWEEP_DIR=$work/C SOILSWEEP_KEYS=$work/C/keys submit_array "$work/C" --array=0-3 --cpus-per-task=1)
@@ -222,7 +223,7 @@ c_lost=$wc2
 [ "$c_host2" = "$wc2" ] && c_lost=$wc3
 echo "slurm_test: C task ${c}_$c_host2 took over; killing the worker of ${c}_$c_lost"
 if wait_for "$EVENT_S" "C: task $c_lost holds a lease" holds_lease "$work/C" "$node-${c}_$c_lost"; then
-  kill -9 "$(worker_pid "$node-${c}_$c_lost")"
+  kill -9 "$(worker_pid "$node-${c}_$c_lost")" || fail "C: no worker process of ${c}_$c_lost to kill"
 fi
 wait_end "$b1"
 expect_state "$b1" "B (b) time limit mid-job" "FAILED 3:0|TIMEOUT 0:[0-9]+"
