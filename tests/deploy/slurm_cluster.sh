@@ -13,6 +13,8 @@ CLUSTER_STOP_S=${CLUSTER_STOP_S:-15}
 # limit or scancel. The workers hand back at once and the scheduler's --stop-wait is shorter, so 20 s
 # is room to spare; Slurm's default is 30.
 CLUSTER_KILL_WAIT_S=${CLUSTER_KILL_WAIT_S:-20}
+# How often a starting or stopping daemon is looked at (pid file, sinfo, kill -0): a short poll.
+CLUSTER_POLL_S=${CLUSTER_POLL_S:-0.2}
 
 # CPUs the node offers Slurm (SlurmdParameters=config_overrides: more than the machine has is
 # allowed), so that the test's jobs run side by side on a 2-core machine.
@@ -77,7 +79,7 @@ EOF
   local deadline=$((SECONDS + CLUSTER_START_S))
   until sinfo -h -n "$node" -o %t 2>/dev/null | grep -qx idle; do
     [ $SECONDS -lt $deadline ] || { echo "cluster: node $node not idle after ${CLUSTER_START_S} s" >&2; return 1; }
-    sleep 0.5
+    sleep "$CLUSTER_POLL_S"
   done
 }
 
@@ -85,7 +87,7 @@ _cluster_wait_pid() {  # _cluster_wait_pid PIDFILE: the daemon wrote its pid fil
   local deadline=$((SECONDS + CLUSTER_START_S))
   until [ -s "$1" ]; do
     [ $SECONDS -lt $deadline ] || { echo "cluster: no $1 after ${CLUSTER_START_S} s" >&2; return 1; }
-    sleep 0.2
+    sleep "$CLUSTER_POLL_S"
   done
   cluster_pids+=("$(cat "$1")")
 }
@@ -96,7 +98,7 @@ cluster_stop() {  # SIGTERM each daemon by PID (slurmd, slurmctld, munged), SIGK
     pid=${cluster_pids[$i]}
     kill -TERM "$pid" 2>/dev/null || continue
     deadline=$((SECONDS + CLUSTER_STOP_S))
-    while kill -0 "$pid" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.2; done
+    while kill -0 "$pid" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep "$CLUSTER_POLL_S"; done
     kill -KILL "$pid" 2>/dev/null || true
   done
   cluster_pids=()

@@ -39,6 +39,8 @@ JOB_END_S=${JOB_END_S:-240}  # a job reaches a final state (a tiny sweep is abou
 EVENT_S=${EVENT_S:-180}      # a condition inside a running job (a first result, a lease held)
 SETTLE_S=${SETTLE_S:-30}     # after a job ended, its processes are gone (Slurm reaps the steps)
 LOCK_HOLD_S=${LOCK_HOLD_S:-6} # D: the test holds the run directory's lock this long
+POLL_S=${POLL_S:-0.5}        # how often a condition is looked at
+STATUS_S=${STATUS_S:-5}      # one status round trip to a running scheduler
 # Tuning given to the scripts (each a named wait of theirs): a lost worker's lease returns after 6 s
 # instead of 60, a resumed scheduler keeps old leases 4 s, it waits 3 s for in-flight results on
 # SIGTERM, a worker gives up on a silent scheduler after 8 s; the scripts look every second.
@@ -81,7 +83,7 @@ wait_for() {  # wait_for SECONDS WHAT COMMAND...: true once COMMAND succeeds
   shift 2
   until "$@"; do
     [ $SECONDS -lt $deadline ] || { echo "slurm_test: no '$what' within $limit s"; return 1; }
-    sleep 0.5
+    sleep "$POLL_S"
   done
 }
 wait_end() {  # wait_end JOBID...: every job (array task) is in a final state
@@ -96,7 +98,7 @@ sched_status() {  # sched_status RUN [--json]: the running scheduler's status (v
   ep=$(awk '$1 == "client" {print $2}' "$1/scheduler.host" 2>/dev/null) || return 1
   [ -n "$ep" ] || return 1
   # shellcheck disable=SC2046
-  "$bin" status tiny --scheduler "$ep" --timeout 3 $(client_keys "$1") "${@:2}" 2>/dev/null
+  "$bin" status tiny --scheduler "$ep" --timeout "$STATUS_S" $(client_keys "$1") "${@:2}" 2>/dev/null
 }
 done_at_least() { local n; n=$(sched_status "$1" --json | grep -o '"done": [0-9]*' | grep -o '[0-9]*$') && [ "$n" -ge "$2" ]; }
 holds_lease() { sched_status "$1" | grep -q "^  $2: 1/1 busy"; }  # holds_lease RUN WORKER_ID
@@ -193,7 +195,7 @@ if wait_for "$EVENT_S" "A: first result" done_at_least "$ra" 1; then
 fi
 # C: which task hosts the scheduler (it wrote logs/scheduler-TASK.log), the others are workers
 wait_for "$EVENT_S" "C: scheduler hosted" eval 'ls "$work/C/logs/" 2>/dev/null | grep -q "^scheduler-"' || true
-c_host=$(ls "$work/C/logs/" | sed -n "s/^scheduler-${c}_\([0-9]*\)\.log$/\1/p" | head -n 1)
+c_host=$(ls "$work/C/logs/" | sed -n "s/^scheduler-${c}_\([0-9]*\)\.log$/\1/p" | head -n 1 || true)
 c_workers=()
 for k in 0 1 2 3; do [ "$k" = "$c_host" ] || c_workers+=("$k"); done
 echo "slurm_test: C host task ${c}_$c_host, workers ${c_workers[*]/#/${c}_}"
@@ -216,7 +218,7 @@ expect_clean "A after the drain" "$ra" "$a1"
 a2=$(submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
 # C: task wc2 or wc3 takes over the scheduler (a second scheduler log); (d) kill -9 of the other's
 # worker while it holds a lease: the new host's own worker must run that job once its lease expires
-new_host() { ls "$work/C/logs/" | sed -n "s/^scheduler-${c}_\([0-9]*\)\.log$/\1/p" | grep -vx "$c_host" | head -n 1; }
+new_host() { ls "$work/C/logs/" | sed -n "s/^scheduler-${c}_\([0-9]*\)\.log$/\1/p" | grep -vx "$c_host" | head -n 1 || true; }
 wait_for "$EVENT_S" "C: a task took over the scheduler" eval '[ -n "$(new_host)" ]' || true
 c_host2=$(new_host)
 c_lost=$wc2
@@ -237,6 +239,8 @@ b2=$(SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=2
 
 wait_end "$a2" "$b2" "${c}_0" "${c}_1" "${c}_2" "${c}_3"
 expect_state "$a2" "A resubmitted" "COMPLETED 0:0"
+grep -q "workers on tcp://0.0.0.0:" "$ra/logs/scheduler-$a2.log" \
+  && ok "A: the scheduler logs the address it is bound to" || fail "A: $(grep -h 'workers on' "$ra/logs/scheduler-$a2.log")"
 spools=$(grep -ho "spool [^ ]*" "$ra"/logs/worker-"$a2"-*.log | sort -u | wc -l)
 [ "$spools" = 2 ] && ok "A: one spool per worker task" || fail "A: $spools distinct spools for 2 worker tasks"
 expect_results "$ra" "A (a)"
