@@ -29,7 +29,7 @@ PACKAGES=(
   python3-yaml                    # manifest checks in the tests
 )
 if [ -n "$with_slurm" ]; then
-  PACKAGES+=(slurm-wlm munge iproute2)   # slurmctld/slurmd/srun, its authentication, ss(8)
+  PACKAGES+=(slurm-wlm munge iproute2 procps)   # slurmctld/slurmd/srun, its authentication, ss, pgrep
 fi
 missing=()
 for p in "${PACKAGES[@]}"; do

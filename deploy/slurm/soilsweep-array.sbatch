@@ -12,7 +12,7 @@
 # sweep already complete (it started late) exits 0.
 # Needs a shared filesystem with working flock(1) (Lustre, GPFS, NFSv4) for SOILSWEEP_DIR.
 # Environment: as soilsweep-sweep.sbatch (SOILSWEEP_BIN, SOILSWEEP_DIR, SOILSWEEP_KEYS,
-# SOILSWEEP_LOCAL_DIR, SOILSWEEP_SCHEDULER_ARGS, SOILSWEEP_WORKER_ARGS). SOILSWEEP_KEYS=none works
+# SOILSWEEP_LOCAL_DIR, SOILSWEEP_HOST, SOILSWEEP_SCHEDULER_ARGS, SOILSWEEP_WORKER_ARGS). SOILSWEEP_KEYS=none works
 # only when every task runs on one node.
 #SBATCH --job-name=soilsweep-array
 #SBATCH --array=0-15
@@ -156,6 +156,7 @@ host() {  # this task holds the lock: run the scheduler, submit, work until the 
   # in SOILSWEEP_DIR (a self-contained backup file) and goes back there.
   [ -s "$shared_db" ] && cp "$shared_db" "$db"
   "$bin" scheduler --db "$db" --bind "tcp://*:*" --client-bind "tcp://*:*" --endpoints-file "$local_dir/endpoints" \
+    --advertise-host "${SOILSWEEP_HOST:-$(hostname)}" \
     "${sched_curve[@]}" "${sched_args[@]}" >"$run_dir/logs/scheduler-$task.log" 2>&1 &
   sched_pid=$!
   local deadline=$((SECONDS + SCHED_START_S))

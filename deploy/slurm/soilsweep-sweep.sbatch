@@ -15,6 +15,7 @@
 #   SOILSWEEP_KEYS       shared key directory (deploy/slurm/make-keys.sh DIR) [$SOILSWEEP_DIR/keys];
 #                        none = no CURVE: the scheduler binds loopback only, so one node only
 #   SOILSWEEP_LOCAL_DIR  node-local directory of the live database [$TMPDIR/soilsweep-$SLURM_JOB_ID]
+#   SOILSWEEP_HOST       the name (or address) workers and clients reach this node by [$(hostname)]
 #   SOILSWEEP_SCHEDULER_ARGS, SOILSWEEP_WORKER_ARGS   extra options (e.g. "--lease-grace 30", "--drain")
 # The scheduler's ports are chosen by the system (no clash with another job on the node); they are in
 # SOILSWEEP_DIR/scheduler.host and in the job's output while it runs.
@@ -143,6 +144,7 @@ rm -f "$db" "$db-wal" "$db-shm"
 
 # The ports are the system's choice (tcp://*:*); the scheduler writes the ones it got.
 "$bin" scheduler --db "$db" --bind "tcp://*:*" --client-bind "tcp://*:*" --endpoints-file "$local_dir/endpoints" \
+  --advertise-host "${SOILSWEEP_HOST:-$(hostname)}" \
   "${sched_curve[@]}" "${sched_args[@]}" >"$run_dir/logs/scheduler-$SLURM_JOB_ID.log" 2>&1 &
 sched_pid=$!
 deadline=$((SECONDS + SCHED_START_S))

@@ -2,7 +2,7 @@
 # one directory: its own munge socket, ports, spool and state, so it touches no system service.
 # Sourced by slurm_test.sh:  cluster_start DIR [CPUS]  ...  cluster_stop
 # After cluster_start, SLURM_CONF points at DIR/slurm.conf (sbatch, scancel, scontrol use it, and
-# jobs inherit it).
+# jobs inherit it). The daemons talk over 127.0.0.1, whatever the host name resolves to.
 
 # Seconds to wait for slurmctld + slurmd to report the node idle: both start in well under a second
 # when the machine is idle; a loaded 2-core CI machine is given generous room.
@@ -40,7 +40,7 @@ cluster_start() {
   cluster_pids+=("$(cat "$dir/munge/munged.pid")")
   cat >"$dir/slurm.conf" <<EOF
 ClusterName=soilsweeptest
-SlurmctldHost=$node
+SlurmctldHost=$node(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$d_port
 SlurmUser=root
@@ -67,7 +67,7 @@ SlurmdParameters=config_overrides
 KillWait=$CLUSTER_KILL_WAIT_S
 MinJobAge=3600
 InactiveLimit=0
-NodeName=$node CPUs=$cpus State=UNKNOWN
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=test Nodes=$node Default=YES MaxTime=INFINITE State=UP OverSubscribe=NO
 EOF
   echo "# proctrack/linuxproc and task/none: no cgroups" >"$dir/cgroup.conf"
