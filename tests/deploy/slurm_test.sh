@@ -3,7 +3,8 @@
 # cluster started by PID in a private directory (slurm_cluster.sh), the tiny sweep
 # (sweeps/tiny.textproto, 8 jobs), and what a cluster does to a job:
 #   A  one allocation, CURVE keys at the documented default path: scancel --signal=TERM of the whole
-#      job mid-sweep (FAILED, exit 3: unfinished), resubmitted (COMPLETED, 8 results)
+#      job mid-sweep (FAILED, exit 3: unfinished), resubmitted; there kill -9 of a worker once nothing
+#      is queued: the other worker stays for its job (COMPLETED, 8 results)
 #   B  one allocation, SOILSWEEP_KEYS=none: the time limit's warning signal mid-job (the job's exit
 #      says unfinished, or TIMEOUT), resubmitted (COMPLETED, 8 results)
 #   C  job array of 4 tasks: scancel of one worker task (CANCELLED), the host task cancelled while
@@ -41,6 +42,7 @@ SETTLE_S=${SETTLE_S:-30}     # after a job ended, its processes are gone (Slurm 
 LOCK_HOLD_S=${LOCK_HOLD_S:-6} # D: the test holds the run directory's lock this long
 POLL_S=${POLL_S:-0.5}        # how often a condition is looked at
 STATUS_S=${STATUS_S:-5}      # one status round trip to a running scheduler
+A_LEASE_GRACE_S=${A_LEASE_GRACE_S:-25}  # A (d): longer than one tiny job (4-15 s here)
 # Tuning given to the scripts (each a named wait of theirs): a lost worker's lease returns after 6 s
 # instead of 60, a resumed scheduler keeps old leases 4 s, it waits 3 s for in-flight results on
 # SIGTERM, a worker gives up on a silent scheduler after 8 s; the scripts look every second.
@@ -101,7 +103,7 @@ sched_status() {  # sched_status RUN [--json]: the running scheduler's status (v
   "$bin" status tiny --scheduler "$ep" --timeout "$STATUS_S" $(client_keys "$1") "${@:2}" 2>/dev/null
 }
 done_at_least() { local n; n=$(sched_status "$1" --json | grep -o '"done": [0-9]*' | grep -o '[0-9]*$') && [ "$n" -ge "$2" ]; }
-holds_lease() { sched_status "$1" | grep -q "^  $2: 1/1 busy"; }  # holds_lease RUN WORKER_ID
+holds_lease() { sched_status "$1" | grep "^  $2: 1/1 busy" >/dev/null; }  # holds_lease RUN WORKER_ID
 results() {  # "results distinct-jobs jobs done-jobs leased-jobs" in RUN's shared database copy
   sqlite3 "file:$1/soils.db?mode=ro" "SELECT (SELECT count(*) FROM results), (SELECT count(DISTINCT job_id) FROM results),
     (SELECT count(*) FROM jobs), (SELECT count(*) FROM jobs WHERE state = 'done'),
@@ -215,7 +217,24 @@ r=$(results "$ra")
 unfinished_kept "$r" 1 && ok "A: '$r' (results distinct jobs done leased): handed back, kept" \
   || fail "A: after the drain (results distinct jobs done leased): '$r'"
 expect_clean "A after the drain" "$ra" "$a1"
-a2=$(submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
+# The resubmission's lease grace is longer than the other worker's last job, so that this worker runs
+# out of work while the killed one's lease is still pending (it must not leave then).
+a2=$(SOILSWEEP_SCHEDULER_ARGS="--lease-grace $A_LEASE_GRACE_S --resume-grace 4 --stop-wait 3" \
+  submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
+# A (d) in the one-allocation form, watched in the background: once nothing is queued, kill -9 a
+# worker that holds a lease; the other (--until-empty) must stay for that job and run it.
+queue_empty_busy() {  # prints the busy worker's id once RUN has nothing queued and WORKER_IDs... one busy
+  local run=$1 id
+  sched_status "$run" --json | grep -q '"queued": 0,' || return 1
+  for id in "${@:2}"; do holds_lease "$run" "$id" && { echo "$id"; return 0; }; done
+  return 1
+}
+(
+  wait_for "$EVENT_S" "A: queue empty, a worker busy" queue_empty_busy "$ra" "$node-$a2-0" "$node-$a2-1" >/dev/null || exit 0
+  id=$(queue_empty_busy "$ra" "$node-$a2-0" "$node-$a2-1") || exit 0
+  p=$(worker_pid "$id") && kill -9 "$p" && echo "$id" >"$work/A/killed"
+) &
+a_killer=$!
 # C: task wc2 or wc3 takes over the scheduler (a second scheduler log); (d) kill -9 of the other's
 # worker while it holds a lease: the new host's own worker must run that job once its lease expires
 new_host() { ls "$work/C/logs/" | sed -n "s/^scheduler-${c}_\([0-9]*\)\.log$/\1/p" | grep -vx "$c_host" | head -n 1 || true; }
@@ -225,7 +244,9 @@ c_lost=$wc2
 [ "$c_host2" = "$wc2" ] && c_lost=$wc3
 echo "slurm_test: C task ${c}_$c_host2 took over; killing the worker of ${c}_$c_lost"
 if wait_for "$EVENT_S" "C: task $c_lost holds a lease" holds_lease "$work/C" "$node-${c}_$c_lost"; then
-  kill -9 "$(worker_pid "$node-${c}_$c_lost")" || fail "C: no worker process of ${c}_$c_lost to kill"
+  p=$(worker_pid "$node-${c}_$c_lost")
+  echo "slurm_test: kill -9 $p: $(tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null | cut -c1-120)"
+  kill -9 "$p" || fail "C: no worker process of ${c}_$c_lost to kill"
 fi
 wait_end "$b1"
 expect_state "$b1" "B (b) time limit mid-job" "FAILED 3:0|TIMEOUT 0:[0-9]+"
@@ -238,7 +259,13 @@ expect_clean "B after the time limit" "$work/B" "$b1"
 b2=$(SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=2 --cpus-per-task=1)
 
 wait_end "$a2" "$b2" "${c}_0" "${c}_1" "${c}_2" "${c}_3"
-expect_state "$a2" "A resubmitted" "COMPLETED 0:0"
+wait "$a_killer" || true
+expect_state "$a2" "A resubmitted, a worker killed once the queue was empty" "COMPLETED 0:0"
+killed=$(cat "$work/A/killed" 2>/dev/null || true)
+[ -n "$killed" ] && grep -q "worker $killed lost (silent" "$ra/logs/scheduler-$a2.log" \
+  && grep -q "lease expired: no heartbeat from worker $killed" "$ra/logs/scheduler-$a2.log" \
+  && ok "A (d): $killed killed with nothing queued; its job re-queued and run by the other worker" \
+  || fail "A (d): killed '$killed'; $(grep -h "lost\|expired" "$ra/logs/scheduler-$a2.log")"
 grep -q "workers on tcp://0.0.0.0:" "$ra/logs/scheduler-$a2.log" \
   && ok "A: the scheduler logs the address it is bound to" || fail "A: $(grep -h 'workers on' "$ra/logs/scheduler-$a2.log")"
 spools=$(grep -ho "spool [^ ]*" "$ra"/logs/worker-"$a2"-*.log | sort -u | wc -l)
@@ -254,10 +281,10 @@ expect_state "${c}_$c_lost" "C (d) kill -9 of a worker" "FAILED 137:0"
 expect_state "${c}_$c_host2" "C: the task that took over finished the sweep" "COMPLETED 0:0"
 grep -q "stopped with the sweep unfinished" "$work/C/job-${c}_$c_host.out" \
   && ok "C: the cancelled host stopped its scheduler and backed up" || fail "C: host output: $(cat "$work/C/job-${c}_$c_host.out")"
-grep -q "lease expired: no heartbeat from worker $node-${c}_$c_lost" "$work/C/logs/scheduler-${c}_$c_host2.log" \
+grep -q "worker $node-${c}_$c_lost lost (silent" "$work/C/logs/scheduler-${c}_$c_host2.log" \
   && grep -q "stored (from $node-${c}_$c_host2)" "$work/C/logs/scheduler-${c}_$c_host2.log" \
-  && ok "C: the killed worker's job was re-queued; the new host's worker ran jobs" \
-  || fail "C: no lease expiry of $node-${c}_$c_lost in $work/C/logs/scheduler-${c}_$c_host2.log"
+  && ok "C: the new host saw the killed worker lost; its own worker ran jobs" \
+  || fail "C: $node-${c}_$c_lost not lost in $work/C/logs/scheduler-${c}_$c_host2.log"
 expect_results "$work/C" "C (c, d, e)"
 expect_clean "C" "$work/C" "$c"
 
