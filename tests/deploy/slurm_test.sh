@@ -61,6 +61,8 @@ on_exit() {
   local rc=$?
   set +e
   scancel --quiet --full --signal=KILL --user=root 2>/dev/null  # jobs of this private cluster only
+  local deadline=$((SECONDS + SETTLE_S))
+  while [ -n "$(squeue -h 2>/dev/null)" ] && [ $SECONDS -lt $deadline ]; do sleep "$POLL_S"; done
   cluster_stop
   if [ "$rc" -ne 0 ] || [ "$failures" -ne 0 ]; then
     echo "slurm_test: logs in $work"
@@ -69,6 +71,7 @@ on_exit() {
   fi
 }
 trap on_exit EXIT
+trap 'exit 143' TERM INT
 t_start=$SECONDS
 cluster_start "$work/cluster" || { tail -n 30 "$work"/cluster/log/*.log; exit 1; }
 echo "slurm_test: cluster up in $((SECONDS - t_start)) s (daemons ${cluster_pids[*]})"
