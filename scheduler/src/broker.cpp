@@ -125,9 +125,16 @@ void Broker::write_endpoints_file() {
 }
 
 std::int64_t Broker::orphan_leases() {
+  // A worker that missed more than this many heartbeats may be dead (kill -9 closes its connection
+  // at once; it is declared lost only after `liveness` beats): count its leases already, so that an
+  // --until-empty worker that runs out of work meanwhile does not leave.
+  constexpr double kOrphanAfterBeats = 1.5;
+  const double now = clock_.now_s();
   std::int64_t n = 0;
-  for (const auto& j : db::jobs_in_state(db_, db::JobState::Leased))
-    if (workers_.count(j.worker_id) == 0) ++n;
+  for (const auto& j : db::jobs_in_state(db_, db::JobState::Leased)) {
+    const auto w = workers_.find(j.worker_id);
+    if (w == workers_.end() || now - w->second.last_seen > kOrphanAfterBeats * cfg_.heartbeat_interval_s) ++n;
+  }
   return n;
 }
 

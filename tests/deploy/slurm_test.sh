@@ -224,18 +224,15 @@ expect_clean "A after the drain" "$ra" "$a1"
 # out of work while the killed one's lease is still pending (it must not leave then).
 a2=$(SOILSWEEP_SCHEDULER_ARGS="--lease-grace $A_LEASE_GRACE_S --resume-grace 4 --stop-wait 3" \
   submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
-# A (d) in the one-allocation form, watched in the background: once nothing is queued, kill -9 a
-# worker that holds a lease; the other (--until-empty) must stay for that job and run it.
-queue_empty_busy() {  # prints the busy worker's id once RUN has nothing queued and WORKER_IDs... one busy
-  local run=$1 id
-  sched_status "$run" --json | grep -q '"queued": 0,' || return 1
-  for id in "${@:2}"; do holds_lease "$run" "$id" && { echo "$id"; return 0; }; done
-  return 1
+# A (d) in the one-allocation form, watched in the background: once nothing is queued and both
+# workers run a job, kill -9 one of them; the other (--until-empty) runs out of work while the killed
+# one's lease is pending, and must stay for that job and run it.
+queue_empty_both_busy() {
+  sched_status "$ra" --json | grep -q '"queued": 0,' && holds_lease "$ra" "$node-$a2-0" && holds_lease "$ra" "$node-$a2-1"
 }
 (
-  wait_for "$EVENT_S" "A: queue empty, a worker busy" queue_empty_busy "$ra" "$node-$a2-0" "$node-$a2-1" >/dev/null || exit 0
-  id=$(queue_empty_busy "$ra" "$node-$a2-0" "$node-$a2-1") || exit 0
-  p=$(worker_pid "$id") && kill -9 "$p" && echo "$id" >"$work/A/killed"
+  wait_for "$EVENT_S" "A: queue empty, both workers busy" queue_empty_both_busy || exit 0
+  p=$(worker_pid "$node-$a2-0") && kill -9 "$p" && echo "$node-$a2-0" >"$work/A/killed"
 ) &
 a_killer=$!
 # C: task wc2 or wc3 takes over the scheduler (a second scheduler log); (d) kill -9 of the other's
