@@ -8,7 +8,7 @@
 // order from its own configuration, which is how a bevameter run restores a pre-compressed bed and
 // then uses its own plate diameter. A restored World continues bit for bit as the original did.
 //
-// Format: "SSWCKPT1", u64 payload length, payload, u64 FNV-1a hash of the payload. Little-endian
+// Format: "SSWCKPT2" (2: the lean sphere records of issue 22), u64 payload length, payload, u64 FNV-1a hash of the payload. Little-endian
 // host layout (the file is a cache, read back by the same binary on the same kind of machine).
 #include <cstring>
 #include <string>
@@ -21,7 +21,7 @@
 namespace soilsweep::dem {
 namespace {
 
-constexpr char kMagic[8] = {'S', 'S', 'W', 'C', 'K', 'P', 'T', '1'};
+constexpr char kMagic[8] = {'S', 'S', 'W', 'C', 'K', 'P', 'T', '2'};
 
 std::uint64_t fnv1a(const char* p, std::size_t n) {
   std::uint64_t h = 1469598103934665603ull;
@@ -86,7 +86,7 @@ void World::visit_arrays(IO& io) {
   io.vec(mass_); io.vec(scale_); io.vec(mroll_);
   io.vec(btmpl_); io.vec(sbeg_); io.vec(bmat_); io.vec(id_);
   io.pod(next_id_);
-  io.vec(st_); io.vec(xbuild_); io.vec(sbody_);
+  io.vec(pos_); io.vec(kin_); io.vec(off_); io.vec(smat_); io.vec(xbuild_); io.vec(sbody_);
   io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); io.vec(ph_);
   io.vec(wi_); io.vec(wg_); io.vec(wact_); io.vec(wh_);
   io.vec(row_split_); io.vec(wall_split_);
@@ -120,7 +120,7 @@ void World::save_state(std::string& out) const {
 
 void World::load_state(const std::string& in, const std::string& what) {
   if (in.size() < sizeof kMagic + 16 || std::memcmp(in.data(), kMagic, sizeof kMagic) != 0)
-    throw Error(what + ": not a soilsweep checkpoint (expected the SSWCKPT1 header)");
+    throw Error(what + ": not a soilsweep checkpoint (expected the SSWCKPT2 header)");
   std::uint64_t n = 0, h = 0;
   std::memcpy(&n, in.data() + sizeof kMagic, 8);
   if (n != in.size() - sizeof kMagic - 16) throw Error(what + ": checkpoint is truncated or has trailing bytes");
@@ -156,10 +156,11 @@ void World::load_state(const std::string& in, const std::string& what) {
   r.pod(stats_);
   if (r.p != r.end) r.bad("has trailing data");
   // consistency of what the loops index with
-  const std::size_t nb = X_.size(), ns = st_.size();
+  const std::size_t nb = X_.size(), ns = pos_.size();
   if (V_.size() != nb || L_.size() != nb || W_.size() != nb || Ib_.size() != nb || F_.size() != nb || T_.size() != nb ||
       q_.size() != nb || mass_.size() != nb || scale_.size() != nb || mroll_.size() != nb || btmpl_.size() != nb ||
-      bmat_.size() != nb || id_.size() != nb || sbeg_.size() != nb + 1 || xbuild_.size() != ns ||
+      bmat_.size() != nb || id_.size() != nb || sbeg_.size() != nb + 1 || xbuild_.size() != ns || kin_.size() != ns ||
+      off_.size() != ns || smat_.size() != ns ||
       sbody_.size() != ns || gbuild_.size() != geoms_.size() || (!row_.empty() && row_.size() != ns + 1))
     r.bad("arrays have inconsistent sizes");
   for (int t : btmpl_)
@@ -177,7 +178,15 @@ void World::load_state(const std::string& in, const std::string& what) {
   threads_now_ = now;
   need_rebuild_ = nr != 0;
   forces_valid_ = fv != 0;
+  for (int m : smat_)
+    if (static_cast<std::size_t>(m) >= mats_.size()) r.bad("refers to a material that does not exist");
+  for (std::size_t b = 0; b + 1 < sbeg_.size(); ++b)
+    if (sbeg_[b] < 0 || sbeg_[b] > sbeg_[b + 1] || static_cast<std::size_t>(sbeg_[b + 1]) > ns) r.bad("sphere ranges are inconsistent");
+  blean_.resize(nb);
+  for (std::size_t b = 0; b < nb; ++b) blean_[b] = is_lean(b);
   acc_.assign(static_cast<std::size_t>(requested_threads_), {});
+  accm_.assign(static_cast<std::size_t>(requested_threads_), {});
+  acc_zero_threads_ = 0;
   params_dirty_ = true;
 }
 

@@ -1,7 +1,8 @@
 // The force loops. One instantiation per (law, periodic, rolling) is chosen once per step; the
 // loops run over a fixed partition of the pair list per thread and accumulate into that thread's
-// buffer, which the body gather reduces in thread order: results are bit-identical for a fixed
-// thread count (no atomics on floats).
+// buffer, which the body pass (world.cpp) reduces in thread order: results are bit-identical for a
+// fixed thread count (no atomics on floats). The distance test reads the 32-byte SpherePos of
+// both sides; only a touching pair reads the SphereKin records and the materials.
 #include <omp.h>
 
 #include <algorithm>
@@ -12,12 +13,58 @@
 #include "soilsweep/dem/world.hpp"
 
 namespace soilsweep::dem {
+namespace {
+
+// Contact of a sphere (centre x, radius r) with a geometry: overlap (> 0 when touching), unit
+// normal n towards the sphere, contact point c.
+inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
+  double delta;
+  if (G.kind == Geometry::Kind::Plane) {
+    const double hgt = dot(x - G.point, G.normal);
+    delta = r - hgt;
+    n = G.normal;
+    c = x - hgt * n;
+  } else {
+    const V3 d = x - G.point;
+    const double z = dot(d, G.normal);
+    const V3 rho = d - z * G.normal;
+    const double rr = norm(rho), ht = 0.5 * G.thickness;
+    const V3 rhat = rr > 0 ? rho * (1.0 / rr) : V3{};
+    const double zc = std::clamp(z, -ht, ht), rc = std::min(rr, G.radius);
+    c = G.point + zc * G.normal + rc * rhat;
+    const V3 e = x - c;
+    const double dd = norm(e);
+    if (dd > 0) {
+      n = e * (1.0 / dd);
+      delta = r - dd;
+    } else {  // centre inside the solid: push out through the nearest face
+      const double dface = ht - std::abs(z), dside = G.radius - rr;
+      if (dface <= dside) {
+        n = (z >= 0 ? 1.0 : -1.0) * G.normal;
+        c = x + dface * n;
+        delta = r + dface;
+      } else {
+        n = rhat;
+        c = x + dside * n;
+        delta = r + dside;
+      }
+    }
+  }
+  return delta;
+}
+
+}  // namespace
+
 
 template <ContactLaw L, bool Periodic, bool Rolling>
 void World::pair_forces(int tid) {
   constexpr int H = history_size<L>();
   SphereAcc* acc = acc_[static_cast<std::size_t>(tid)].data();
-  const SphereState* st = st_.data();
+  double* accm = Rolling ? accm_[static_cast<std::size_t>(tid)].data() : nullptr;
+  const SpherePos* pos = pos_.data();
+  const SphereKin* kin = kin_.data();
+  const std::uint8_t* smat = smat_.data();
+  const V3* off = off_.data();
   const int* pj = pj_.data();
   std::uint8_t* pact = pact_.data();
   double* ph = ph_.data();
@@ -36,17 +83,19 @@ void World::pair_forces(int tid) {
   const int np = std::max(1, row_.empty() ? 1 : row_.back());
   const int i0 = row_split_[static_cast<std::size_t>(tid)], i1 = row_split_[static_cast<std::size_t>(tid) + 1];
   for (int i = i0; i < i1; ++i) {
-    const SphereState& a = st[i];
-    const PairParams* pa = pp + static_cast<std::size_t>(a.mat) * nm;
+    const SpherePos& a = pos[i];
+    const SphereKin& ka = kin[i];
+    const PairParams* pa = pp + static_cast<std::size_t>(smat[i]) * nm;
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
     const int k1 = row_[static_cast<std::size_t>(i) + 1];
     for (int k = row_[static_cast<std::size_t>(i)]; k < k1; ++k) {
       const int j = pj[k];
       // the neighbour records are gathered at random: fetch a few entries ahead
       const int jp = pj[std::min(k + kPrefetch, np - 1)];
-      __builtin_prefetch(&st[jp]);
+      __builtin_prefetch(&pos[jp]);
+      __builtin_prefetch(&kin[jp]);
       __builtin_prefetch(&acc[jp], 1);
-      const SphereState& b = st[j];
+      const SpherePos& b = pos[j];
       double dx = a.x - b.x, dy = a.y - b.y;
       const double dz = a.z - b.z;
       if constexpr (Periodic) {
@@ -65,6 +114,7 @@ void World::pair_forces(int tid) {
       }
       pact[k] = 1;
       ++ncont;
+      const SphereKin& kb = kin[j];
       const double dist = std::sqrt(d2), inv = 1.0 / dist;
       ContactGeom g;
       g.n = {dx * inv, dy * inv, dz * inv};
@@ -72,12 +122,13 @@ void World::pair_forces(int tid) {
       g.ri = a.r;
       g.rj = b.r;
       g.rstar = a.r * b.r / rs;
-      g.mstar = a.m * b.m / (a.m + b.m);
+      g.mstar = ka.m * kb.m / (ka.m + kb.m);
       const double ai = a.r - 0.5 * g.delta, aj = b.r - 0.5 * g.delta;  // centre -> contact point distances
-      const V3 wsum{ai * a.wx + aj * b.wx, ai * a.wy + aj * b.wy, ai * a.wz + aj * b.wz};
-      g.vrel = V3{a.vx - b.vx, a.vy - b.vy, a.vz - b.vz} - cross(wsum, g.n);
+      const V3 wsum{ai * ka.wx + aj * kb.wx, ai * ka.wy + aj * kb.wy, ai * ka.wz + aj * kb.wz};
+      g.vrel = V3{ka.vx - kb.vx, ka.vy - kb.vy, ka.vz - kb.vz} - cross(wsum, g.n);
       V3 F;
-      const double fn = contact_force<L>(pa[static_cast<std::size_t>(b.mat)], h, g, dt, F);
+      const PairParams& pab = pa[static_cast<std::size_t>(smat[j])];
+      const double fn = contact_force<L>(pab, h, g, dt, F);
       const double ovf = g.delta / std::min(a.r, b.r);
       if (ovf > maxov) { maxov = ovf; maxs = i; }
       const V3 nxF = cross(g.n, F);
@@ -88,13 +139,15 @@ void World::pair_forces(int tid) {
       B.tx -= aj * nxF.x; B.ty -= aj * nxF.y; B.tz -= aj * nxF.z;
       if constexpr (Rolling) {
         // EDEM standard rolling friction: |tau| = mu_r |F_n| |c - X| on each body (direction in the gather)
-        const double mu_r = pa[static_cast<std::size_t>(b.mat)].mu_r * fn;
-        mr += mu_r * norm(V3{a.ox - ai * g.n.x, a.oy - ai * g.n.y, a.oz - ai * g.n.z});
-        B.mroll += mu_r * norm(V3{b.ox + aj * g.n.x, b.oy + aj * g.n.y, b.oz + aj * g.n.z});
+        const double mu_r = pab.mu_r * fn;
+        const V3 oa = off[i], ob = off[j];
+        mr += mu_r * norm(V3{oa.x - ai * g.n.x, oa.y - ai * g.n.y, oa.z - ai * g.n.z});
+        accm[j] += mu_r * norm(V3{ob.x + aj * g.n.x, ob.y + aj * g.n.y, ob.z + aj * g.n.z});
       }
     }
     SphereAcc& A = acc[i];
-    A.fx += fx; A.fy += fy; A.fz += fz; A.tx += tx; A.ty += ty; A.tz += tz; A.mroll += mr;
+    A.fx += fx; A.fy += fy; A.fz += fz; A.tx += tx; A.ty += ty; A.tz += tz;
+    if constexpr (Rolling) accm[i] += mr;
   }
   tmax_[static_cast<std::size_t>(tid)] = maxov;
   tmax_sphere_[static_cast<std::size_t>(tid)] = maxs;
@@ -105,6 +158,7 @@ template <ContactLaw L, bool Rolling>
 void World::wall_forces(int tid) {
   constexpr int H = history_size<L>();
   SphereAcc* acc = acc_[static_cast<std::size_t>(tid)].data();
+  double* accm = Rolling ? accm_[static_cast<std::size_t>(tid)].data() : nullptr;
   V3* ga = gacc_.data() + static_cast<std::size_t>(tid) * geoms_.size() * 2;
   const double dt = s_.dt;
   double maxov = tmax_[static_cast<std::size_t>(tid)];
@@ -116,41 +170,10 @@ void World::wall_forces(int tid) {
     const int i = wi_[uk];
     const Geometry& G = geoms_[wg_[uk]];
     double* h = wh_.data() + uk * H;
-    const SphereState& a = st_[static_cast<std::size_t>(i)];
+    const SpherePos& a = pos_[static_cast<std::size_t>(i)];
     const V3 x{a.x, a.y, a.z};
     V3 n, c;
-    double delta;
-    if (G.kind == Geometry::Kind::Plane) {
-      const double hgt = dot(x - G.point, G.normal);
-      delta = a.r - hgt;
-      n = G.normal;
-      c = x - hgt * n;
-    } else {
-      const V3 d = x - G.point;
-      const double z = dot(d, G.normal);
-      const V3 rho = d - z * G.normal;
-      const double rr = norm(rho), ht = 0.5 * G.thickness;
-      const V3 rhat = rr > 0 ? rho * (1.0 / rr) : V3{};
-      const double zc = std::clamp(z, -ht, ht), rc = std::min(rr, G.radius);
-      c = G.point + zc * G.normal + rc * rhat;
-      const V3 e = x - c;
-      const double dd = norm(e);
-      if (dd > 0) {
-        n = e * (1.0 / dd);
-        delta = a.r - dd;
-      } else {  // centre inside the solid: push out through the nearest face
-        const double dface = ht - std::abs(z), dside = G.radius - rr;
-        if (dface <= dside) {
-          n = (z >= 0 ? 1.0 : -1.0) * G.normal;
-          c = x + dface * n;
-          delta = a.r + dface;
-        } else {
-          n = rhat;
-          c = x + dside * n;
-          delta = a.r + dside;
-        }
-      }
-    }
+    const double delta = wall_contact(G, x, a.r, n, c);
     if (!(delta > 0) || !G.active) {
       if (wact_[uk]) {
         wact_[uk] = 0;
@@ -166,11 +189,12 @@ void World::wall_forces(int tid) {
     g.ri = a.r;
     g.rj = 0;
     g.rstar = a.r;
-    g.mstar = a.m;
+    const SphereKin& ka = kin_[static_cast<std::size_t>(i)];
+    g.mstar = ka.m;
     const V3 arm = c - x;  // sphere centre -> contact point
-    g.vrel = V3{a.vx, a.vy, a.vz} + cross(V3{a.wx, a.wy, a.wz}, arm) - G.velocity;
+    g.vrel = V3{ka.vx, ka.vy, ka.vz} + cross(V3{ka.wx, ka.wy, ka.wz}, arm) - G.velocity;
     V3 F;
-    const PairParams& p = wp_[static_cast<std::size_t>(a.mat)];
+    const PairParams& p = wp_[static_cast<std::size_t>(smat_[static_cast<std::size_t>(i)])];
     const double fn = contact_force<L>(p, h, g, dt, F);
     const double ovf = delta / a.r;
     if (ovf > maxov) { maxov = ovf; maxs = i; }
@@ -178,7 +202,7 @@ void World::wall_forces(int tid) {
     SphereAcc& A = acc[i];
     A.fx += F.x; A.fy += F.y; A.fz += F.z;
     A.tx += t.x; A.ty += t.y; A.tz += t.z;
-    if constexpr (Rolling) A.mroll += p.mu_r * fn * norm(V3{a.ox, a.oy, a.oz} + arm);
+    if constexpr (Rolling) accm[i] += p.mu_r * fn * norm(off_[static_cast<std::size_t>(i)] + arm);
     ga[2 * wg_[uk]] -= F;
     ga[2 * wg_[uk] + 1] -= cross(c - G.point, F);
   }
@@ -191,25 +215,29 @@ void World::compute_forces() {
   if (params_dirty_) update_params();
   if (need_rebuild_) build_lists();
   const int T = nthreads();
-  const std::size_t ns = st_.size(), ng = geoms_.size();
+  const std::size_t ns = pos_.size(), ng = geoms_.size();
+  // the body pass zeroes the accumulators of the threads it knew of; otherwise (outside step(),
+  // a thread count changed by the rebuild, rolling switched on) they are zeroed here
+  const bool rolling = rolling_;
+  const bool zeroed = (acc_zero_threads_ == T && !rolling) || acc_zero_threads_ == -T;
+  acc_zero_threads_ = 0;
   for (auto& a : acc_) a.resize(ns);
+  if (rolling)
+    for (auto& a : accm_) a.resize(ns);
   gacc_.assign(static_cast<std::size_t>(T) * ng * 2, V3{});
   tmax_.assign(static_cast<std::size_t>(T), 0);
   tmax_sphere_.assign(static_cast<std::size_t>(T), -1);
   tcont_.assign(static_cast<std::size_t>(T), 0);
   twcont_.assign(static_cast<std::size_t>(T), 0);
-  bool rolling = false;
-  for (const auto& p : pp_) rolling = rolling || p.mu_r > 0;
-  for (const auto& p : wp_) rolling = rolling || p.mu_r > 0;
   const bool periodic = s_.periodic_x || s_.periodic_y;
-  const std::int64_t nb = static_cast<std::int64_t>(X_.size());
-  const V3 grav = s_.gravity;
-  const double dt = s_.dt;
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();
-    auto& A = acc_[static_cast<std::size_t>(t)];
-    std::fill(A.begin(), A.end(), SphereAcc{});
+    if (!zeroed) {
+      auto& A = acc_[static_cast<std::size_t>(t)];
+      std::fill(A.begin(), A.end(), SphereAcc{});
+      if (rolling) std::fill(accm_[static_cast<std::size_t>(t)].begin(), accm_[static_cast<std::size_t>(t)].end(), 0.0);
+    }
     if (s_.law == ContactLaw::Eepa) {
       if (periodic) rolling ? pair_forces<ContactLaw::Eepa, true, true>(t) : pair_forces<ContactLaw::Eepa, true, false>(t);
       else rolling ? pair_forces<ContactLaw::Eepa, false, true>(t) : pair_forces<ContactLaw::Eepa, false, false>(t);
@@ -218,43 +246,6 @@ void World::compute_forces() {
       if (periodic) rolling ? pair_forces<ContactLaw::HertzMindlin, true, true>(t) : pair_forces<ContactLaw::HertzMindlin, true, false>(t);
       else rolling ? pair_forces<ContactLaw::HertzMindlin, false, true>(t) : pair_forces<ContactLaw::HertzMindlin, false, false>(t);
       rolling ? wall_forces<ContactLaw::HertzMindlin, true>(t) : wall_forces<ContactLaw::HertzMindlin, false>(t);
-    }
-#pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::int64_t bi = 0; bi < nb; ++bi) {
-      const auto b = static_cast<std::size_t>(bi);
-      V3 F = mass_[b] * grav, Tq{};
-      double M = 0;
-      for (int s = sbeg_[b]; s < sbeg_[b + 1]; ++s) {
-        const auto si = static_cast<std::size_t>(s);
-        V3 f{}, tq{};
-        double m = 0;
-        for (int u = 0; u < T; ++u) {
-          const SphereAcc& a = acc_[static_cast<std::size_t>(u)][si];
-          f += V3{a.fx, a.fy, a.fz};
-          tq += V3{a.tx, a.ty, a.tz};
-          m += a.mroll;
-        }
-        F += f;
-        Tq += cross(V3{st_[si].ox, st_[si].oy, st_[si].oz}, f) + tq;
-        M += m;
-      }
-      if (M > 0) {  // constant directional torque against the body's own spin, never reversing it
-        const double w = norm(W_[b]);
-        if (w > 0) {
-          const V3 what = W_[b] * (1.0 / w);
-          const M33 R = qmatrix(q_[b]);
-          const V3 wb = mulT(R, what), ib = Ib_[b];
-          const double inv = wb.x * wb.x / ib.x + wb.y * wb.y / ib.y + wb.z * wb.z / ib.z;  // w^T I^-1 w
-          M = std::min(M, w / (dt * inv));
-          Tq -= M * what;
-        } else {
-          M = 0;
-        }
-      }
-      F_[b] = F;
-      T_[b] = Tq;
-      mroll_[b] = M;
     }
   }
   for (std::size_t g = 0; g < ng; ++g) {
@@ -275,6 +266,7 @@ void World::compute_forces() {
     stats_.wall_contacts += twcont_[static_cast<std::size_t>(t)];
   }
   stats_.max_overlap_fraction = maxov;
+  stats_.peak_overlap_fraction = std::max(stats_.peak_overlap_fraction, maxov);
   if (maxov > s_.max_overlap_fraction) {
     const auto b = static_cast<std::size_t>(sbody_[static_cast<std::size_t>(maxs)]);
     throw Error("blow-up at step " + std::to_string(steps_) + " (t = " + std::to_string(time_) + " s): particle " +
@@ -285,7 +277,10 @@ void World::compute_forces() {
 }
 
 double World::elastic_energy() {
-  if (need_rebuild_) compute_forces();
+  if (need_rebuild_) {
+    compute_forces();
+    body_pass(Pass::Gather);
+  }
   double e = 0;
   auto hertz = [](const PairParams& p, double rstar, double d) {
     return (8.0 / 15.0) * p.e_star * std::sqrt(rstar) * std::pow(d, 2.5);
@@ -293,8 +288,9 @@ double World::elastic_energy() {
   const bool periodic = s_.periodic_x || s_.periodic_y;
   for (std::size_t i = 0; i + 1 < row_.size(); ++i)
     for (int k = row_[i]; k < row_[i + 1]; ++k) {
-      const SphereState& a = st_[i];
-      const SphereState& b = st_[static_cast<std::size_t>(pj_[static_cast<std::size_t>(k)])];
+      const SpherePos& a = pos_[i];
+      const auto j = static_cast<std::size_t>(pj_[static_cast<std::size_t>(k)]);
+      const SpherePos& b = pos_[j];
       double dx = a.x - b.x, dy = a.y - b.y;
       if (periodic) {
         const int c = pimg_[static_cast<std::size_t>(k)];
@@ -302,16 +298,43 @@ double World::elastic_energy() {
         dy -= (c / 5 - 2) * s_.period_y;
       }
       const double d = a.r + b.r - std::sqrt(dx * dx + dy * dy + (a.z - b.z) * (a.z - b.z));
-      if (d > 0) e += hertz(pair_params(static_cast<int>(a.mat), static_cast<int>(b.mat)), a.r * b.r / (a.r + b.r), d);
+      if (d > 0) e += hertz(pair_params(smat_[i], smat_[j]), a.r * b.r / (a.r + b.r), d);
     }
   for (std::size_t k = 0; k < wi_.size(); ++k) {
-    const SphereState& a = st_[static_cast<std::size_t>(wi_[k])];
+    const auto i = static_cast<std::size_t>(wi_[k]);
+    const SpherePos& a = pos_[i];
     const Geometry& G = geoms_[wg_[k]];
     if (G.kind != Geometry::Kind::Plane) continue;
     const double d = a.r - dot(V3{a.x, a.y, a.z} - G.point, G.normal);
-    if (d > 0) e += hertz(wall_params(static_cast<int>(a.mat)), a.r, d);
+    if (d > 0) e += hertz(wall_params(smat_[i]), a.r, d);
   }
   return e;
+}
+
+void World::contact_overlap_fractions(std::vector<double>& out) const {
+  out.clear();
+  const bool periodic = s_.periodic_x || s_.periodic_y;
+  for (std::size_t i = 0; i + 1 < row_.size(); ++i)
+    for (int k = row_[i]; k < row_[i + 1]; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      if (!pact_[uk]) continue;
+      const SpherePos& a = pos_[i];
+      const SpherePos& b = pos_[static_cast<std::size_t>(pj_[uk])];
+      double dx = a.x - b.x, dy = a.y - b.y;
+      if (periodic) {
+        const int c = pimg_[uk];
+        dx -= (c % 5 - 2) * s_.period_x;
+        dy -= (c / 5 - 2) * s_.period_y;
+      }
+      const double d = a.r + b.r - std::sqrt(dx * dx + dy * dy + (a.z - b.z) * (a.z - b.z));
+      out.push_back(d / std::min(a.r, b.r));
+    }
+  for (std::size_t k = 0; k < wi_.size(); ++k) {
+    if (!wact_[k]) continue;
+    const SpherePos& a = pos_[static_cast<std::size_t>(wi_[k])];
+    V3 n, c;
+    out.push_back(wall_contact(geoms_[wg_[k]], {a.x, a.y, a.z}, a.r, n, c) / a.r);
+  }
 }
 
 }  // namespace soilsweep::dem

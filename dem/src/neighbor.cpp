@@ -31,21 +31,34 @@ double geometry_distance(const Geometry& g, V3 x) {
 }  // namespace
 
 void World::build_lists() {
-  const std::size_t ns = st_.size();
+  const std::size_t ns = pos_.size();
   const bool periodic = s_.periodic_x || s_.periodic_y;
-  // periodic: keep centres of mass inside [0, L)
+  // periodic: keep centres of mass inside [0, L) (a lean body's centre is its sphere record; its
+  // body array is updated too, for a rebuild outside step())
   if (periodic) {
     for (std::size_t b = 0; b < X_.size(); ++b) {
+      const bool lean = blean_[b] != 0;
+      SpherePos& p = pos_[static_cast<std::size_t>(sbeg_[b])];
+      V3 X = lean ? V3{p.x, p.y, p.z} : X_[b];
       bool moved = false;
       if (s_.periodic_x) {
-        const double f = std::floor(X_[b].x / s_.period_x);
-        if (f != 0) { X_[b].x -= f * s_.period_x; moved = true; }
+        const double f = std::floor(X.x / s_.period_x);
+        if (f != 0) { X.x -= f * s_.period_x; moved = true; }
       }
       if (s_.periodic_y) {
-        const double f = std::floor(X_[b].y / s_.period_y);
-        if (f != 0) { X_[b].y -= f * s_.period_y; moved = true; }
+        const double f = std::floor(X.y / s_.period_y);
+        if (f != 0) { X.y -= f * s_.period_y; moved = true; }
       }
-      if (moved) update_sphere(b);
+      if (!moved) continue;
+      if (lean) {
+        p.x = X.x;
+        p.y = X.y;
+        X_[b].x = X.x;
+        X_[b].y = X.y;
+      } else {
+        X_[b] = X;
+        update_sphere(b);
+      }
     }
   }
   // history of the current lists becomes the "old" side of the transfer
@@ -58,7 +71,7 @@ void World::build_lists() {
   // ---- cells ---------------------------------------------------------------------------------
   double rmax = 0;
   V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (const auto& p : st_) {
+  for (const auto& p : pos_) {
     rmax = std::max(rmax, p.r);
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
     hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
@@ -90,7 +103,7 @@ void World::build_lists() {
   const double csz[3] = {per[0] ? P[0] / n[0] : cs, per[1] ? P[1] / n[1] : cs, cs};
   std::vector<int> cell(ns), wrapk(2 * ns, 0);
   for (std::size_t i = 0; i < ns; ++i) {
-    const double x[3] = {st_[i].x, st_[i].y, st_[i].z};
+    const double x[3] = {pos_[i].x, pos_[i].y, pos_[i].z};
     int c[3];
     for (int d = 0; d < 3; ++d) {
       double u = x[d] - lo3[d];
@@ -126,7 +139,7 @@ void World::build_lists() {
     J.reserve((i1 - i0) * 8);
     std::vector<std::pair<int, std::uint8_t>> row;
     for (std::size_t i = i0; i < i1; ++i) {
-      const SphereState& a = st_[i];
+      const SpherePos& a = pos_[i];
       const int ci = cell[i];
       const int cx = ci % n[0], cy = (ci / n[0]) % n[1], cz = ci / (n[0] * n[1]);
       row.clear();
@@ -151,7 +164,7 @@ void World::build_lists() {
             for (int k = cstart[static_cast<std::size_t>(c)]; k < cstart[static_cast<std::size_t>(c) + 1]; ++k) {
               const int j = cidx[static_cast<std::size_t>(k)];
               if (j <= static_cast<int>(i) || sbody_[static_cast<std::size_t>(j)] == sbody_[i]) continue;
-              const SphereState& b = st_[static_cast<std::size_t>(j)];
+              const SpherePos& b = pos_[static_cast<std::size_t>(j)];
               // image shift of j relative to i in raw coordinates
               const int kx = per[0] ? sx + wrapk[2 * static_cast<std::size_t>(j)] - wrapk[2 * i] : 0;
               const int ky = per[1] ? sy + wrapk[2 * static_cast<std::size_t>(j) + 1] - wrapk[2 * i + 1] : 0;
@@ -194,10 +207,10 @@ void World::build_lists() {
   // ---- wall list, sorted by (sphere, geometry) -----------------------------------------------
   wi_.clear(); wg_.clear();
   for (std::size_t i = 0; i < ns; ++i) {
-    const V3 x{st_[i].x, st_[i].y, st_[i].z};
+    const V3 x{pos_[i].x, pos_[i].y, pos_[i].z};
     for (std::size_t g = 0; g < geoms_.size(); ++g) {
       if (!geoms_[g].active) continue;
-      if (geometry_distance(geoms_[g], x) < st_[i].r + skin) {
+      if (geometry_distance(geoms_[g], x) < pos_[i].r + skin) {
         wi_.push_back(static_cast<int>(i));
         wg_.push_back(static_cast<std::uint8_t>(g));
       }
@@ -223,7 +236,7 @@ void World::build_lists() {
   for (int t = 0; t <= T; ++t)
     wall_split_[static_cast<std::size_t>(t)] = static_cast<int>(wi_.size() * static_cast<std::size_t>(t) / static_cast<std::size_t>(T));
 
-  for (std::size_t i = 0; i < ns; ++i) xbuild_[i] = {st_[i].x, st_[i].y, st_[i].z};
+  for (std::size_t i = 0; i < ns; ++i) xbuild_[i] = {pos_[i].x, pos_[i].y, pos_[i].z};
   for (std::size_t g = 0; g < geoms_.size(); ++g) gbuild_[g] = geoms_[g].point;
   need_rebuild_ = false;
   ++stats_.rebuilds;
@@ -233,7 +246,7 @@ void World::build_lists() {
 // Copies the history of active contacts from the old lists to the new ones (both sorted by key).
 void World::transfer_history() {
   const int H = s_.law == ContactLaw::Eepa ? 5 : 3;
-  const std::size_t ns = st_.size();
+  const std::size_t ns = pos_.size();
   const std::size_t nold = orow_.empty() ? 0 : orow_.size() - 1;
   const std::int64_t nrows = static_cast<std::int64_t>(std::min(ns, nold));
 #pragma omp parallel for schedule(static) num_threads(nthreads())

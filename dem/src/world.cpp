@@ -17,6 +17,7 @@ World::World(const WorldSettings& s) : s_(s) {
   if (s_.threads <= 0) s_.threads = omp_get_max_threads();
   requested_threads_ = s_.threads;
   acc_.resize(static_cast<std::size_t>(s_.threads));
+  accm_.resize(static_cast<std::size_t>(s_.threads));
   if (!(s_.dt > 0)) throw Error("time step must be > 0");
   if (!(s_.skin > 0)) throw Error("neighbour skin must be > 0");
 }
@@ -48,6 +49,9 @@ void World::update_params() {
     for (std::size_t j = 0; j < nm; ++j) pp_[i * nm + j] = make_pair_params(mats_[i], mats_[j]);
     wp_[i] = make_wall_params(mats_[i], wall_);
   }
+  rolling_ = false;
+  for (const auto& q : pp_) rolling_ = rolling_ || q.mu_r > 0;
+  for (const auto& q : wp_) rolling_ = rolling_ || q.mu_r > 0;
   params_dirty_ = false;
 }
 
@@ -86,17 +90,20 @@ int World::add_body(int tmpl, double scale, int material, V3 X, Quat q, V3 V, V3
   const V3 wb = mulT(R, omega), ib = Ib_.back();
   L_.push_back(mul(R, {ib.x * wb.x, ib.y * wb.y, ib.z * wb.z}));
   const int b = static_cast<int>(X_.size()) - 1;
+  blean_.push_back(is_lean(static_cast<std::size_t>(b)));
   for (std::size_t k = 0; k < t.offsets.size(); ++k) {
-    st_.push_back({});
-    st_.back().r = t.radii[k] * scale;
-    st_.back().mat = material;
+    pos_.push_back({0, 0, 0, t.radii[k] * scale});
+    kin_.push_back({});
+    off_.push_back({});
+    smat_.push_back(static_cast<std::uint8_t>(material));
     sbody_.push_back(b);
     xbuild_.push_back({});
   }
-  sbeg_.push_back(static_cast<int>(st_.size()));
+  sbeg_.push_back(static_cast<int>(pos_.size()));
   update_sphere(static_cast<std::size_t>(b));
-  for (std::size_t s = static_cast<std::size_t>(sbeg_[static_cast<std::size_t>(b)]); s < st_.size(); ++s)
-    xbuild_[s] = {st_[s].x, st_[s].y, st_[s].z};
+  for (std::size_t s = static_cast<std::size_t>(sbeg_[static_cast<std::size_t>(b)]); s < pos_.size(); ++s)
+    xbuild_[s] = {pos_[s].x, pos_[s].y, pos_[s].z};
+  acc_zero_threads_ = 0;
   // Forces of the other bodies stay valid (re-evaluating them would advance the contact history
   // twice in one step); the new body joins the pair list at the next rebuild.
   need_rebuild_ = true;
@@ -111,77 +118,203 @@ void World::set_omega(std::size_t b, V3 w) {
   update_sphere(b);
 }
 
+bool World::is_lean(std::size_t b) const {
+  const V3 ib = Ib_[b];
+  return tmpls_[static_cast<std::size_t>(btmpl_[b])].offsets.size() == 1 && ib.x == ib.y && ib.y == ib.z;
+}
+
+SphereState World::sphere(std::size_t s) const {
+  const SpherePos& p = pos_[s];
+  const SphereKin& k = kin_[s];
+  const V3 o = off_[s];
+  return {p.x, p.y, p.z, p.r, k.vx, k.vy, k.vz, k.m, k.wx, k.wy, k.wz, static_cast<double>(smat_[s]), o.x, o.y, o.z, 0};
+}
+
+// The sphere records of body b from its body arrays (outside step() the body arrays hold the state).
 void World::update_sphere(std::size_t b) {
   const ClumpTemplate& t = tmpls_[static_cast<std::size_t>(btmpl_[b])];
   const std::size_t s0 = static_cast<std::size_t>(sbeg_[b]);
   const V3 X = X_[b], V = V_[b], W = W_[b];
   const double m = mass_[b], sc = scale_[b];
   if (t.offsets.size() == 1) {
-    SphereState& p = st_[s0];
+    SpherePos& p = pos_[s0];
     p.x = X.x; p.y = X.y; p.z = X.z;
-    p.vx = V.x; p.vy = V.y; p.vz = V.z;
-    p.wx = W.x; p.wy = W.y; p.wz = W.z;
-    p.ox = p.oy = p.oz = 0;
-    p.m = m;
+    kin_[s0] = {V.x, V.y, V.z, m, W.x, W.y, W.z, blean_[b] ? 1.0 / Ib_[b].x : 0.0};
+    off_[s0] = {};
     return;
   }
   const M33 R = qmatrix(q_[b]);
   for (std::size_t k = 0; k < t.offsets.size(); ++k) {
     const V3 o = mul(R, t.offsets[k] * sc);
     const V3 v = V + cross(W, o);
-    SphereState& p = st_[s0 + k];
+    SpherePos& p = pos_[s0 + k];
     p.x = X.x + o.x; p.y = X.y + o.y; p.z = X.z + o.z;
-    p.vx = v.x; p.vy = v.y; p.vz = v.z;
-    p.wx = W.x; p.wy = W.y; p.wz = W.z;
-    p.ox = o.x; p.oy = o.y; p.oz = o.z;
-    p.m = m;
+    kin_[s0 + k] = {v.x, v.y, v.z, m, W.x, W.y, W.z, 0.0};
+    off_[s0 + k] = o;
   }
 }
 
-// V += h F/m, L += h T, omega from L.
-void World::kick(double h) {
+// The body arrays of the lean bodies from their sphere records (at the end of step()).
+void World::sync_lean_bodies() {
   const std::int64_t nb = static_cast<std::int64_t>(X_.size());
 #pragma omp parallel for schedule(static) num_threads(nthreads())
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
-    V_[b] += (h / mass_[b]) * F_[b];
-    L_[b] += h * T_[b];
-    const V3 ib = Ib_[b];
-    if (ib.x == ib.y && ib.y == ib.z) W_[b] = L_[b] * (1.0 / ib.x);
-    else W_[b] = omega_from_L(q_[b], L_[b], ib);
+    if (!blean_[b]) continue;
+    const auto s = static_cast<std::size_t>(sbeg_[b]);
+    const SpherePos& p = pos_[s];
+    const SphereKin& k = kin_[s];
+    X_[b] = {p.x, p.y, p.z};
+    V_[b] = {k.vx, k.vy, k.vz};
+    W_[b] = {k.wx, k.wy, k.wz};
   }
 }
 
-// X += dt V, Richardson step for q, sphere states; flags a rebuild on skin/2 displacement.
-void World::drift() {
+// One pass over the bodies (see world.hpp). The arithmetic is that of the separate passes it
+// replaced, in the same order: gather (F = m g + the per-thread accumulators in thread order;
+// rolling-torque limit with the angular velocity of the force evaluation), V += h F/m and
+// L += h T once per half kick, omega from L, X += dt V, Richardson step for q, skin check.
+void World::body_pass(Pass mode) {
   const std::int64_t nb = static_cast<std::int64_t>(X_.size());
-  const double dt = s_.dt, half_skin2 = 0.25 * s_.skin * s_.skin, vmax2 = s_.max_speed * s_.max_speed;
-  int rebuild = 0;
-  std::int64_t fast = -1;
-#pragma omp parallel for schedule(static) num_threads(nthreads()) reduction(max : rebuild, fast)
-  for (std::int64_t bi = 0; bi < nb; ++bi) {
-    const auto b = static_cast<std::size_t>(bi);
-    const double v2 = dot(V_[b], V_[b]);
-    if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
-    X_[b] += dt * V_[b];
-    const V3 ib = Ib_[b];
-    if (!(ib.x == ib.y && ib.y == ib.z)) {
-      q_[b] = richardson(q_[b], L_[b], ib, dt);
-      W_[b] = omega_from_L(q_[b], L_[b], ib);
-    }
-    update_sphere(b);
-    for (int s = sbeg_[b]; s < sbeg_[b + 1]; ++s) {
-      const auto si = static_cast<std::size_t>(s);
-      const double dx = st_[si].x - xbuild_[si].x, dy = st_[si].y - xbuild_[si].y, dz = st_[si].z - xbuild_[si].z;
-      if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
+  const std::size_t ns = pos_.size();
+  const int T = nthreads();
+  const double dt = s_.dt, h = 0.5 * dt, half_skin2 = 0.25 * s_.skin * s_.skin, vmax2 = s_.max_speed * s_.max_speed;
+  const V3 grav = s_.gravity;
+  const bool rolling = rolling_, zero = mode == Pass::First || mode == Pass::Middle;
+  const bool gather = mode != Pass::First, kick2 = mode == Pass::Middle || mode == Pass::Last;
+  const bool kick1 = zero, move = zero, store = mode == Pass::Last || mode == Pass::Gather;
+  if (zero) {
+    for (int u = 0; u < T; ++u) {
+      acc_[static_cast<std::size_t>(u)].resize(ns);
+      if (rolling) accm_[static_cast<std::size_t>(u)].resize(ns);
     }
   }
+  int rebuild = 0;
+  std::int64_t fast = -1;
+#pragma omp parallel for schedule(static) num_threads(T) reduction(max : rebuild, fast)
+  for (std::int64_t bi = 0; bi < nb; ++bi) {
+    const auto b = static_cast<std::size_t>(bi);
+    const auto s0 = static_cast<std::size_t>(sbeg_[b]), s1 = static_cast<std::size_t>(sbeg_[b + 1]);
+    const bool lean = blean_[b] != 0;
+    V3 F, Tq;
+    if (!gather) {
+      F = F_[b];
+      Tq = T_[b];
+    } else {
+      F = (lean ? kin_[s0].m : mass_[b]) * grav;
+      Tq = {};
+      double M = 0;
+      for (std::size_t s = s0; s < s1; ++s) {
+        V3 f{}, tq{};
+        double m = 0;
+        for (int u = 0; u < T; ++u) {
+          const SphereAcc& a = acc_[static_cast<std::size_t>(u)][s];
+          f += V3{a.fx, a.fy, a.fz};
+          tq += V3{a.tx, a.ty, a.tz};
+          if (rolling) m += accm_[static_cast<std::size_t>(u)][s];
+        }
+        F += f;
+        Tq += cross(off_[s], f) + tq;
+        M += m;
+      }
+      if (M > 0) {  // constant directional torque against the body's own spin, never reversing it
+        // the angular velocity of the force evaluation: inside step() a lean body's is its record's
+        const V3 Wb = lean && mode != Pass::Gather ? V3{kin_[s0].wx, kin_[s0].wy, kin_[s0].wz} : W_[b];
+        const double w = norm(Wb);
+        if (w > 0) {
+          const V3 what = Wb * (1.0 / w);
+          const M33 R = qmatrix(q_[b]);
+          const V3 wb = mulT(R, what), ib = Ib_[b];
+          const double inv = wb.x * wb.x / ib.x + wb.y * wb.y / ib.y + wb.z * wb.z / ib.z;  // w^T I^-1 w
+          M = std::min(M, w / (dt * inv));
+          Tq -= M * what;
+        } else {
+          M = 0;
+        }
+      }
+      if (store) {
+        F_[b] = F;
+        T_[b] = Tq;
+        mroll_[b] = M;
+      }
+    }
+    if (mode == Pass::Gather) continue;
+    if (lean) {
+      SpherePos& p = pos_[s0];
+      SphereKin& k = kin_[s0];
+      // outside step() the body arrays hold the velocity (set_velocity writes only them)
+      V3 V = kick2 ? V3{k.vx, k.vy, k.vz} : V_[b], L = L_[b];
+      const double m = k.m;
+      if (kick2) {
+        V += (h / m) * F;
+        L += h * Tq;
+      }
+      if (kick1) {
+        V += (h / m) * F;
+        L += h * Tq;
+      }
+      const V3 W = L * k.inv_i;
+      L_[b] = L;
+      if (!move) {  // Last: the body arrays get the state; the records keep the velocities of the
+        X_[b] = {p.x, p.y, p.z};  // force evaluation, as update_sphere left them before
+        V_[b] = V;
+        W_[b] = W;
+        continue;
+      }
+      k.vx = V.x; k.vy = V.y; k.vz = V.z;
+      k.wx = W.x; k.wy = W.y; k.wz = W.z;
+      const double v2 = dot(V, V);
+      if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
+      V3 X{p.x, p.y, p.z};
+      X += dt * V;
+      p.x = X.x; p.y = X.y; p.z = X.z;
+      const V3 xb = xbuild_[s0];
+      const double dx = X.x - xb.x, dy = X.y - xb.y, dz = X.z - xb.z;
+      if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
+      for (int u = 0; u < T; ++u) {
+        acc_[static_cast<std::size_t>(u)][s0] = {};
+        if (rolling) accm_[static_cast<std::size_t>(u)][s0] = 0;
+      }
+      continue;
+    }
+    const V3 ib = Ib_[b];
+    const bool iso = ib.x == ib.y && ib.y == ib.z;
+    const int kicks = (kick2 ? 1 : 0) + (kick1 ? 1 : 0);
+    for (int q = 0; q < kicks; ++q) {
+      V_[b] += (h / mass_[b]) * F;
+      L_[b] += h * Tq;
+    }
+    if (iso) W_[b] = L_[b] * (1.0 / ib.x);
+    else W_[b] = omega_from_L(q_[b], L_[b], ib);
+    if (move) {
+      const double v2 = dot(V_[b], V_[b]);
+      if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
+      X_[b] += dt * V_[b];
+      if (!iso) {
+        q_[b] = richardson(q_[b], L_[b], ib, dt);
+        W_[b] = omega_from_L(q_[b], L_[b], ib);
+      }
+    }
+    if (!move) continue;
+    update_sphere(b);
+    for (std::size_t s = s0; s < s1; ++s) {
+      const double dx = pos_[s].x - xbuild_[s].x, dy = pos_[s].y - xbuild_[s].y, dz = pos_[s].z - xbuild_[s].z;
+      if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
+      for (int u = 0; u < T; ++u) {
+        acc_[static_cast<std::size_t>(u)][s] = {};
+        if (rolling) accm_[static_cast<std::size_t>(u)][s] = 0;
+      }
+    }
+  }
+  if (zero) acc_zero_threads_ = rolling ? -T : T;
   if (fast >= 0) {
+    sync_lean_bodies();
     const auto b = static_cast<std::size_t>(fast);
     throw Error("blow-up at step " + std::to_string(steps_) + " (t = " + std::to_string(time_) + " s): particle " +
                 std::to_string(id_[b]) + " moves at " + std::to_string(norm(V_[b])) + " m/s (limit " +
                 std::to_string(s_.max_speed) + " m/s); reduce the time step");
   }
+  if (!move) return;
   for (std::size_t g = 0; g < geoms_.size(); ++g) {
     Geometry& G = geoms_[g];
     G.point += dt * G.velocity;
@@ -193,20 +326,31 @@ void World::drift() {
 
 void World::evaluate_forces() {
   compute_forces();
+  body_pass(Pass::Gather);
   forces_valid_ = true;
 }
 
+// Velocity Verlet: per step, half kick, drift, forces, half kick; the second half kick of a step
+// and the first of the next are one pass (body_pass), with the time counters of the old order.
 void World::step(std::int64_t n) {
   if (!forces_valid_) evaluate_forces();
-  const double h = 0.5 * s_.dt;
-  for (std::int64_t k = 0; k < n; ++k) {
-    kick(h);
-    drift();
-    compute_forces();
-    kick(h);
-    time_ += s_.dt;
-    ++steps_;
+  if (n <= 0) return;
+  try {
+    for (std::int64_t k = 0; k < n; ++k) {
+      body_pass(k == 0 ? Pass::First : Pass::Middle);
+      compute_forces();
+      if (k + 1 < n) {
+        time_ += s_.dt;
+        ++steps_;
+      }
+    }
+    body_pass(Pass::Last);
+  } catch (...) {
+    sync_lean_bodies();
+    throw;
   }
+  time_ += s_.dt;
+  ++steps_;
 }
 
 double World::kinetic_energy() const {
@@ -217,17 +361,19 @@ double World::kinetic_energy() const {
 
 double World::max_sphere_radius() const {
   double r = 0;
-  for (const auto& s : st_) r = std::max(r, s.r);
+  for (const auto& s : pos_) r = std::max(r, s.r);
   return r;
 }
 double World::min_sphere_radius() const {
   double r = 1e300;
-  for (const auto& s : st_) r = std::min(r, s.r);
+  for (const auto& s : pos_) r = std::min(r, s.r);
   return r;
 }
 
 std::size_t World::bytes_per_sphere() const {
-  return sizeof(SphereState) + sizeof(SphereAcc) * static_cast<std::size_t>(threads_now_) + sizeof(V3) + sizeof(int);
+  // SpherePos + SphereKin + accumulators + position at the last build + angular momentum + material
+  return sizeof(SpherePos) + sizeof(SphereKin) + sizeof(SphereAcc) * static_cast<std::size_t>(threads_now_) +
+         2 * sizeof(V3) + 1;
 }
 std::size_t World::bytes_per_pair() const {
   const std::size_t h = s_.law == ContactLaw::Eepa ? 5 : 3;
@@ -235,18 +381,19 @@ std::size_t World::bytes_per_pair() const {
 }
 
 void World::remove_bodies(const std::vector<char>& remove) {
-  std::vector<int> s_o2n(st_.size(), -1);
+  std::vector<int> s_o2n(pos_.size(), -1);
   std::size_t nb = 0, ns = 0;
   std::vector<int> nsbeg{0};
   for (std::size_t b = 0; b < X_.size(); ++b) {
     if (b < remove.size() && remove[b]) continue;
     X_[nb] = X_[b]; V_[nb] = V_[b]; L_[nb] = L_[b]; W_[nb] = W_[b]; Ib_[nb] = Ib_[b];
     F_[nb] = F_[b]; T_[nb] = T_[b]; q_[nb] = q_[b]; mass_[nb] = mass_[b]; scale_[nb] = scale_[b];
-    mroll_[nb] = mroll_[b]; btmpl_[nb] = btmpl_[b]; bmat_[nb] = bmat_[b]; id_[nb] = id_[b];
+    mroll_[nb] = mroll_[b]; btmpl_[nb] = btmpl_[b]; bmat_[nb] = bmat_[b]; blean_[nb] = blean_[b]; id_[nb] = id_[b];
     for (int s = sbeg_[b]; s < sbeg_[b + 1]; ++s) {
       const auto si = static_cast<std::size_t>(s);
       s_o2n[si] = static_cast<int>(ns);
-      st_[ns] = st_[si]; xbuild_[ns] = xbuild_[si]; sbody_[ns] = static_cast<int>(nb);
+      pos_[ns] = pos_[si]; kin_[ns] = kin_[si]; off_[ns] = off_[si]; smat_[ns] = smat_[si];
+      xbuild_[ns] = xbuild_[si]; sbody_[ns] = static_cast<int>(nb);
       ++ns;
     }
     nsbeg.push_back(static_cast<int>(ns));
@@ -254,8 +401,9 @@ void World::remove_bodies(const std::vector<char>& remove) {
   }
   X_.resize(nb); V_.resize(nb); L_.resize(nb); W_.resize(nb); Ib_.resize(nb); F_.resize(nb); T_.resize(nb);
   q_.resize(nb); mass_.resize(nb); scale_.resize(nb); mroll_.resize(nb); btmpl_.resize(nb); bmat_.resize(nb);
-  id_.resize(nb);
-  st_.resize(ns); xbuild_.resize(ns); sbody_.resize(ns);
+  blean_.resize(nb); id_.resize(nb);
+  pos_.resize(ns); kin_.resize(ns); off_.resize(ns); smat_.resize(ns); xbuild_.resize(ns); sbody_.resize(ns);
+  acc_zero_threads_ = 0;
   sbeg_ = nsbeg;
   remap_spheres(s_o2n, ns);
   // F_ and T_ were compacted with the bodies: the next half kick uses the forces of the last
@@ -285,25 +433,29 @@ void World::sort_spatially() {
     auto old = v;
     for (std::size_t k = 0; k < nb; ++k) v[k] = old[static_cast<std::size_t>(order[k])];
   };
-  std::vector<int> s_o2n(st_.size(), -1);
-  std::vector<SphereState> nst;
-  std::vector<V3> nxb;
+  const std::size_t ns = pos_.size();
+  std::vector<int> s_o2n(ns, -1), s_order;
   std::vector<int> nsb, nbeg{0};
-  nst.reserve(st_.size());
+  s_order.reserve(ns);
   for (std::size_t k = 0; k < nb; ++k) {
     const auto b = static_cast<std::size_t>(order[k]);
     for (int s = sbeg_[b]; s < sbeg_[b + 1]; ++s) {
-      s_o2n[static_cast<std::size_t>(s)] = static_cast<int>(nst.size());
-      nst.push_back(st_[static_cast<std::size_t>(s)]);
-      nxb.push_back(xbuild_[static_cast<std::size_t>(s)]);
+      s_o2n[static_cast<std::size_t>(s)] = static_cast<int>(s_order.size());
+      s_order.push_back(s);
       nsb.push_back(static_cast<int>(k));
     }
-    nbeg.push_back(static_cast<int>(nst.size()));
+    nbeg.push_back(static_cast<int>(s_order.size()));
   }
+  auto sperm = [&](auto& v) {
+    auto old = v;
+    for (std::size_t k = 0; k < ns; ++k) v[k] = old[static_cast<std::size_t>(s_order[k])];
+  };
   perm(X_); perm(V_); perm(L_); perm(W_); perm(Ib_); perm(F_); perm(T_); perm(q_); perm(mass_); perm(scale_);
-  perm(mroll_); perm(btmpl_); perm(bmat_); perm(id_);
-  st_ = std::move(nst); xbuild_ = std::move(nxb); sbody_ = std::move(nsb); sbeg_ = std::move(nbeg);
-  remap_spheres(s_o2n, st_.size());
+  perm(mroll_); perm(btmpl_); perm(bmat_); perm(blean_); perm(id_);
+  sperm(pos_); sperm(kin_); sperm(off_); sperm(smat_); sperm(xbuild_);
+  sbody_ = std::move(nsb); sbeg_ = std::move(nbeg);
+  acc_zero_threads_ = 0;
+  remap_spheres(s_o2n, ns);
 }
 
 }  // namespace soilsweep::dem

@@ -63,7 +63,7 @@ TEST(Checkpoint, DamagedOrMismatchedCheckpointIsRefusedWithAReason) {
   }
   {
     World w = make_empty(1);
-    EXPECT_NE(error_of(w, "not a checkpoint at all, but long enough").find("SSWCKPT1"), std::string::npos);
+    EXPECT_NE(error_of(w, "not a checkpoint at all, but long enough").find("SSWCKPT2"), std::string::npos);
   }
   {
     World w = make_empty(2);  // another thread count: results would not be bit-identical

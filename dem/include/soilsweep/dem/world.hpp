@@ -4,12 +4,25 @@
 // velocity-Verlet / Richardson integrator. run_bevameter() drives one World; tests, `soilsweep
 // verify` and the benchmarks build small Worlds directly.
 //
-// Data layout (STYLE.md habit 4). The force loop gathers a neighbour j at random, so each sphere's
-// hot state is one 128-byte record (2 cache lines: position+radius, velocity+body mass, angular
-// velocity+material, body-frame-to-world offset); forces are accumulated in a 64-byte record per
-// sphere and thread. Body (clump) state is kept in separate arrays that only the integrator reads.
-// Bytes: 128 (state) + 64 per thread (accumulator) + 24 (position at last build) + 4 (body) per
-// sphere; per pair-list entry 4 (j) + 1 (active flag) + 8*H (history: H = 3 Hertz-Mindlin, 5 EEPA)
+// Data layout (STYLE.md habit 4, issue 22). The distance test of the force loop reads one 32-byte
+// record per sphere, SpherePos {x, y, z, r}; a touching pair also reads each side's 64-byte
+// SphereKin (contact-point velocity, body mass, body angular velocity, 1/I) and one material byte,
+// and adds into the 48-byte SphereAcc of each side (one copy per thread). A body of one sphere with
+// isotropic inertia (a "lean" body) is integrated directly on those arrays plus its angular momentum
+// L_[b]: no body-array copy, no update_sphere. Clumps keep their body arrays (X, V, L, W, q, ...),
+// fill SpherePos/SphereKin of their spheres from them and keep the body-frame offset in off_.
+// One fused pass per step over the bodies: gather (F = m g + sum of the accumulators), the second
+// half kick of the last step, the first half kick of this one, drift, skin check and the zeroing
+// of the accumulators; the arithmetic is that of the separate passes it replaces (bit for bit).
+//
+// Byte budget per sphere-step of a lean sphere, 1 thread (a contact reads i's and j's records):
+//   SpherePos 32 + SphereKin 64 + SphereAcc 48 + L 24 + position at the last build 24
+//   + material 1 + per body (lean flag 1, sphere start 4) 5 + pair-list row start 4     = 202 B
+//   + pair-list entries: 3.88 x (4 j + 1 active + 1 image) + 2.64 touching x 24 history = 86 B
+//   = 288 B (was ~560 B: 128 B sphere record, 64 B accumulator, ~250 B of body arrays, the list)
+// +48 B per extra thread (accumulator copy); clumps add the body arrays (~250 B per body) and
+// 24 B of offset per sphere; rolling friction adds 8 B (rolling-torque accumulator) per thread.
+// Per pair-list entry: 4 (j) + 1 (active flag) + 8*H (history: H = 3 Hertz-Mindlin, 5 EEPA)
 // (+1 image code when periodic).
 #include <cstdint>
 #include <string>
@@ -48,14 +61,23 @@ struct WorldSettings {
   double max_speed = 1e30;            // blow-up guard, m/s
 };
 
-struct SphereState {  // 128 bytes, hot in the force loop
+// A sphere's state as the rest of the program sees it (assembled by World::sphere()).
+struct SphereState {
   double x, y, z, r;
   double vx, vy, vz, m;      // velocity of the sphere centre, mass of its body
   double wx, wy, wz, mat;    // body angular velocity, material index
   double ox, oy, oz, pad;    // world offset from the body centre of mass
 };
-struct SphereAcc {  // 64 bytes per sphere and thread
-  double fx, fy, fz, tx, ty, tz, mroll, pad;  // force, torque about the sphere centre, rolling torque magnitude
+// Hot per-sphere records of the force loop (see the byte budget above).
+struct SpherePos {  // 32 bytes: all a distance test reads
+  double x, y, z, r;
+};
+struct alignas(64) SphereKin {  // 64 bytes (one cache line): read for touching pairs only
+  double vx, vy, vz, m;      // velocity of the sphere centre, mass of its body
+  double wx, wy, wz, inv_i;  // body angular velocity; 1/I for a lean body (unused for clumps)
+};
+struct SphereAcc {  // 48 bytes per sphere and thread
+  double fx, fy, fz, tx, ty, tz;  // force, torque about the sphere centre
 };
 
 struct WorldStats {
@@ -64,6 +86,7 @@ struct WorldStats {
   std::int64_t contacts = 0;       // sphere-sphere contacts at the last force evaluation
   std::int64_t wall_contacts = 0;
   double max_overlap_fraction = 0; // at the last force evaluation
+  double peak_overlap_fraction = 0;  // max of max_overlap_fraction since reset_peak_overlap()
 };
 
 class World {
@@ -101,7 +124,7 @@ class World {
 
   // --- state access -----------------------------------------------------------------------
   std::size_t num_bodies() const { return X_.size(); }
-  std::size_t num_spheres() const { return st_.size(); }
+  std::size_t num_spheres() const { return pos_.size(); }
   double time() const { return time_; }
   std::int64_t steps() const { return steps_; }
   double dt() const { return s_.dt; }
@@ -111,6 +134,12 @@ class World {
   V3 position(std::size_t b) const { return X_[b]; }
   V3 velocity(std::size_t b) const { return V_[b]; }
   V3 omega(std::size_t b) const { return W_[b]; }
+  // Overlap / smaller radius of every active contact (sphere-sphere, then wall) at the current
+  // positions, for statistics of a stage (percentiles); stats().max_overlap_fraction is the
+  // largest at the last force evaluation, stats().peak_overlap_fraction the largest since
+  // reset_peak_overlap() (both as the overlap guard computes them, at no extra cost).
+  void contact_overlap_fractions(std::vector<double>& out) const;
+  void reset_peak_overlap() { stats_.peak_overlap_fraction = 0; }
   V3 angular_momentum(std::size_t b) const { return L_[b]; }
   Quat orientation(std::size_t b) const { return q_[b]; }
   double mass(std::size_t b) const { return mass_[b]; }
@@ -122,7 +151,7 @@ class World {
   void set_omega(std::size_t b, V3 w);
   std::size_t sphere_begin(std::size_t b) const { return static_cast<std::size_t>(sbeg_[b]); }
   std::size_t sphere_end(std::size_t b) const { return static_cast<std::size_t>(sbeg_[b + 1]); }
-  const SphereState& sphere(std::size_t s) const { return st_[s]; }
+  SphereState sphere(std::size_t s) const;
   int sphere_body(std::size_t s) const { return sbody_[s]; }
   double max_sphere_radius() const;
   double min_sphere_radius() const;
@@ -151,8 +180,13 @@ class World {
   void update_sphere(std::size_t b);
   template <class IO>
   void visit_arrays(IO& io);  // checkpoint.cpp: the state arrays, one list for save and load
-  void kick(double half_dt);
-  void drift();
+  // The fused per-body pass (world.cpp): First = half kick with F_/T_ + drift + zeroing; Middle =
+  // gather from the accumulators + two half kicks + drift + zeroing; Last = gather into F_/T_ +
+  // half kick, the body arrays of lean bodies brought up to date; Gather = F_/T_ only.
+  enum class Pass { First, Middle, Last, Gather };
+  void body_pass(Pass mode);
+  void sync_lean_bodies();
+  bool is_lean(std::size_t b) const;
   // Threads actually used: the requested count, but at most one per kSpheresPerThread spheres
   // (OpenMP start-up costs more than it saves on small worlds). A function of the requested count
   // and the sphere count only, so runs stay bit-for-bit reproducible for a fixed thread setting.
@@ -174,13 +208,19 @@ class World {
   std::vector<Quat> q_;
   std::vector<double> mass_, scale_, mroll_;
   std::vector<int> btmpl_, sbeg_;
-  std::vector<std::uint8_t> bmat_;
+  std::vector<std::uint8_t> bmat_, blean_;
   std::vector<std::int64_t> id_;
   std::int64_t next_id_ = 0;
 
   // spheres
-  std::vector<SphereState> st_;
+  std::vector<SpherePos> pos_;
+  std::vector<SphereKin> kin_;
+  std::vector<V3> off_;                      // world offset from the body centre (0 for lean bodies)
+  std::vector<std::uint8_t> smat_;
   std::vector<std::vector<SphereAcc>> acc_;  // per thread
+  std::vector<std::vector<double>> accm_;    // per thread: rolling-torque magnitude (rolling only)
+  int acc_zero_threads_ = 0;                 // accumulator copies zeroed by the last body pass (0: none)
+  bool rolling_ = false;
   std::vector<V3> xbuild_;
   std::vector<int> sbody_;
 
