@@ -20,7 +20,9 @@
 # data/shared/bench-peers/bed_20k.bench.data.gz exists), LAMMPS_MODELS ("hertz hm": gran/hertz/history and
 # granular hertz/material+mindlin+tsuji), NO_INSTALL=1 (do not apt-get), CASE_A=0 (skip case (a): the table
 # then uses the earlier WORK/results.tsv), CASE_B=0 (skip case (b)); case (b): CB_CLUMPS (2200), CB_BOX (0.45 m),
-# CB_DT (1e-5 s), CB_SETTLE (0.4 s simulated), CB_STEPS (1000).
+# CB_DT (1e-5 s), CB_SETTLE (0.4 s simulated), CB_STEPS (1000); NATIVE=1 (default): soilsweep is also built
+# with -DSOILSWEEP_NATIVE=ON (-march=native) in BUILD-native and timed beside the generic build in case (a)
+# (rows soilsweep-native; the Debian LAMMPS and LIGGGHTS are generic builds, like soilsweep's default), NATIVE=0 skips it.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD=$(realpath -m "${BUILD:-$ROOT/build-peers}")  # absolute: the peers run inside WORK
@@ -51,6 +53,13 @@ export OMPI_MCA_btl_vader_single_copy_mechanism=none  # containers without CMA
 if [ ! -f "$BUILD/CMakeCache.txt" ]; then cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null; fi
 cmake --build "$BUILD" -j2 --target peer_bench >/dev/null
 PB=$BUILD/bench/peer_bench
+NATIVE=${NATIVE:-1}
+PBN=
+if [ "$NATIVE" = 1 ]; then
+  [ -f "$BUILD-native/CMakeCache.txt" ] || cmake -S "$ROOT" -B "$BUILD-native" -DCMAKE_BUILD_TYPE=Release -DSOILSWEEP_NATIVE=ON >/dev/null
+  cmake --build "$BUILD-native" -j2 --target peer_bench >/dev/null
+  PBN=$BUILD-native/bench/peer_bench
+fi
 
 # --- 3. the bed --------------------------------------------------------------------------------------
 if [ "$BED" = make ]; then
@@ -224,6 +233,11 @@ for rep in $(seq 1 "$REPS"); do
       out=$("$PB" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps")
       read -r s cpu <<<"$(awk '{for (i = 1; i < NF; ++i) {if ($i == "time_s") s = $(i+1); if ($i == "cpu_s") c = $(i+1)} print s, c}' <<<"$out")"
       printf 'soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
+      if [ -n "$PBN" ]; then
+        out=$("$PBN" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps")
+        read -r s cpu <<<"$(awk '{for (i = 1; i < NF; ++i) {if ($i == "time_s") s = $(i+1); if ($i == "cpu_s") c = $(i+1)} print s, c}' <<<"$out")"
+        printf 'soilsweep-native\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
+      fi
       for m in $LAMMPS_MODELS; do
         [ "$m" = hm ] && [ "$n" -gt 20000 ] && continue  # the slower LAMMPS style only on the 20k bed
         log=$WORK/lmp_${m}_${n}_${t}.log
@@ -312,15 +326,16 @@ awk -F'\t' -v metric="${METRIC:-cpu}" -v cores="$(nproc)" -v sizes="$SIZES" -v t
   { key = $1 SUBSEP $2 SUBSEP $3; r = $2 * $4 / $5; if (!(key in best) || r > best[key]) {best[key] = r; cpu[key] = ($6 == "nan" || $6 == "" ? 0 : $2 * $4 / $6)}
     lo = (lo == "" || $7 + 0 < lo + 0 ? $7 : lo); hi = ($7 + 0 > hi + 0 ? $7 : hi) }
   END {
-    nc = split("soilsweep LAMMPS-hertz LAMMPS-hm LIGGGHTS", C, " "); nn = split(sizes, N, " "); nt = split(thr, T, " ")
+    nc = split("soilsweep soilsweep-native LAMMPS-hertz LAMMPS-hm LIGGGHTS", C, " "); nn = split(sizes, N, " "); nt = split(thr, T, " ")
     printf "\nsphere-steps/s, best of the repetitions (machine: %d cores, load average %s..%s during the runs)\n", cores, lo, hi
     printf "%-14s %8s %4s %12s %12s %16s\n", "code", "spheres", "thr", "wall", "wall/core", "per CPU-second"
     for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 1; c <= nc; ++c) { k = C[c] SUBSEP N[a] SUBSEP T[b]; if (k in best)
       printf "%-14s %8d %4d %12.4g %12.4g %16s\n", C[c], N[a], T[b], best[k], best[k] / T[b], (cpu[k] > 0 ? sprintf("%.4g", cpu[k]) : "-") }
+    printf "(soilsweep-native: -DSOILSWEEP_NATIVE=ON, -march=native; soilsweep, LAMMPS and LIGGGHTS: generic Debian/default builds)\n"
     printf "\nratios soilsweep/peer per core (wall clock; in brackets: per CPU-second of the timed loop)\n"
-    for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 2; c <= nc; ++c) {
-      k = C[c] SUBSEP N[a] SUBSEP T[b]; s = "soilsweep" SUBSEP N[a] SUBSEP T[b]
-      if ((k in best) && (s in best)) printf "  soilsweep/%-13s %7d spheres, %d thr: %5.2f  [%s]\n", C[c], N[a], T[b], best[s] / best[k],
+    for (v = 1; v <= 2; ++v) for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 3; c <= nc; ++c) {
+      k = C[c] SUBSEP N[a] SUBSEP T[b]; s = C[v] SUBSEP N[a] SUBSEP T[b]
+      if ((k in best) && (s in best)) printf "  %s/%-13s %7d spheres, %d thr: %5.2f  [%s]\n", C[v], C[c], N[a], T[b], best[s] / best[k],
         (cpu[k] > 0 && cpu[s] > 0 ? sprintf("%.2f", cpu[s] / cpu[k]) : "-") }
     k = "LAMMPS-hertz" SUBSEP 100000 SUBSEP 2; s = "soilsweep" SUBSEP 100000 SUBSEP 2
     if (metric == "wall") last = ((k in best) && (s in best)) ? sprintf("%.2f", best[s] / best[k]) : "n/a (run SIZES with 100000 and THREADS with 2)"
