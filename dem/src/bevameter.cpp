@@ -161,6 +161,7 @@ struct Runner {
       set_stage(Stage::Settle);
       const auto ts = Clock::now();
       settle(top - base, cfg.bed.settle_max_time_s);
+      w.sort_spatially();  // the bed has moved since the fill's order (cache locality, issue 22)
       res.settle_s += seconds_since(ts);
       if (!last) {
         // A lower layer is filled with a margin like the whole bed; trim it to its thickness (as the
@@ -188,6 +189,7 @@ struct Runner {
       for (std::size_t b = 0; b < w.num_bodies(); ++b)
         if (w.position(b).z > cfg.bed.top_layer_height_m) { rm[b] = 1; ++n; }
       w.remove_bodies(rm);
+      w.sort_spatially();
       spdlog::info("trimmed {} particles above {:.3f} m; bed top {:.4f} m", n, cfg.bed.top_layer_height_m, bed_top());
       if (bed_top() < cfg.bed.top_layer_height_m - 4 * w.max_sphere_radius())
         spdlog::warn("settled bed top {:.3f} m is below the top-layer height {:.3f} m", bed_top(),
@@ -211,6 +213,7 @@ struct Runner {
       spdlog::info("bed {:.3f} kg (weight {:.2f} N): base carries {:.2f} N, side walls {:.2f} N", mass,
                    mass * cfg.gravity_m_s2, res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n);
     }
+    w.sort_spatially();  // sorted where the settled bed is held, so that sorting a restored one changes nothing
   }
 
   // A prepared bed: the World's state plus what the run had measured while preparing it.
@@ -238,6 +241,7 @@ struct Runner {
     BedMeta m;
     std::memcpy(&m, bytes.data() + sizeof kBedMagic, sizeof m);
     w.load_state(bytes.substr(sizeof kBedMagic + sizeof m), what);
+    w.sort_spatially();  // a no-op for a bed held sorted (as this program holds them)
     res.base_force_after_settle_n = m.base_force_n;
     res.side_walls_vertical_force_after_settle_n = m.side_force_n;
     res.bed_mass_kg = m.bed_mass_kg;
@@ -269,6 +273,7 @@ struct Runner {
     // falling back over ~0.15 s; going on at once starts the plate above grains in flight
     // (docs/reproduction-findings.md 6). Opt-in (bed.settle_after_compression).
     if (cfg.bed.settle_after_compression) settle(depth, cfg.bed.settle_max_time_s);
+    w.sort_spatially();
   }
 };
 
@@ -288,6 +293,7 @@ Result run_bevameter(const Config& cfg, const Control& ctl) {
   ws.law = cfg.material.contact_law;
   ws.max_overlap_fraction = cfg.numerics.max_overlap_fraction;
   ws.max_speed = cfg.numerics.max_speed_m_s;
+  ws.resort_rebuilds = 20;  // issue 22: keep the memory order spatial as the bed moves
   World w(ws);
   w.set_wall_material(cfg.wall);
   Runner run(cfg, ctl, w, res);

@@ -86,6 +86,7 @@ void World::visit_arrays(IO& io) {
   io.vec(mass_); io.vec(scale_); io.vec(mroll_);
   io.vec(btmpl_); io.vec(sbeg_); io.vec(bmat_); io.vec(id_);
   io.pod(next_id_);
+  io.pod(sorted_at_rebuild_);
   io.vec(pos_); io.vec(kin_); io.vec(off_); io.vec(smat_); io.vec(xbuild_); io.vec(sbody_);
   io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); io.vec(ph_);
   io.vec(wi_); io.vec(wg_); io.vec(wact_); io.vec(wh_);

@@ -213,7 +213,11 @@ void World::wall_forces(int tid) {
 
 void World::compute_forces() {
   if (params_dirty_) update_params();
-  if (need_rebuild_) build_lists();
+  if (need_rebuild_) {
+    // the order drifts from the spatial one as the bed moves: re-sort every resort_rebuilds rebuilds
+    if (s_.resort_rebuilds > 0 && stats_.rebuilds - sorted_at_rebuild_ >= s_.resort_rebuilds) sort_spatially();
+    build_lists();
+  }
   const int T = nthreads();
   const std::size_t ns = pos_.size(), ng = geoms_.size();
   // the body pass zeroes the accumulators of the threads it knew of; otherwise (outside step(),

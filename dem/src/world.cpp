@@ -413,13 +413,20 @@ void World::remove_bodies(const std::vector<char>& remove) {
 void World::sort_spatially() {
   const std::size_t nb = X_.size();
   if (nb < 2) return;
+  sorted_at_rebuild_ = stats_.rebuilds;
   const double cs = 2 * max_sphere_radius() + s_.skin;
+  // inside step() (a re-sort at a rebuild) a lean body's centre is its sphere record
+  std::vector<V3> X(nb);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const SpherePos& p = pos_[static_cast<std::size_t>(sbeg_[b])];
+    X[b] = blean_[b] ? V3{p.x, p.y, p.z} : X_[b];
+  }
   V3 lo{1e300, 1e300, 1e300};
-  for (const auto& x : X_) lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+  for (const auto& x : X) lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
   std::vector<std::uint64_t> key(nb);
   for (std::size_t b = 0; b < nb; ++b) {
-    const auto cx = static_cast<std::uint64_t>((X_[b].x - lo.x) / cs), cy = static_cast<std::uint64_t>((X_[b].y - lo.y) / cs),
-               cz = static_cast<std::uint64_t>((X_[b].z - lo.z) / cs);
+    const auto cx = static_cast<std::uint64_t>((X[b].x - lo.x) / cs), cy = static_cast<std::uint64_t>((X[b].y - lo.y) / cs),
+               cz = static_cast<std::uint64_t>((X[b].z - lo.z) / cs);
     // Morton (Z-order) key of the cell: neighbours in all three directions stay close in memory
     std::uint64_t k = 0;
     for (int bit = 0; bit < 21; ++bit)
@@ -429,6 +436,9 @@ void World::sort_spatially() {
   std::vector<int> order(nb);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)]; });
+  bool identity = true;
+  for (std::size_t k = 0; k < nb && identity; ++k) identity = order[k] == static_cast<int>(k);
+  if (identity) return;
   auto perm = [&](auto& v) {
     auto old = v;
     for (std::size_t k = 0; k < nb; ++k) v[k] = old[static_cast<std::size_t>(order[k])];

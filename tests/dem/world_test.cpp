@@ -46,6 +46,98 @@ TEST(World, ContactHistorySurvivesRemoval) {
   EXPECT_EQ(state_hash(a), state_hash(b));
 }
 
+// A box with lean bodies (one sphere, isotropic) and clumps together, EEPA with rolling friction:
+// both integrator paths of the fused body pass and the rolling-torque limit.
+World make_mixed_bed(int threads) {
+  World w = test::make_box(threads, 0.002);
+  const int sphere = w.add_template(make_template(Shape::SingleSphere, 0.01, 0, 2500));
+  std::mt19937_64 rng(5);
+  insert_random(w, 0, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 40, {0, 0, 0}, {0.12, 0.12, 0.3}, rng);
+  insert_random(w, sphere, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 100, {0, 0, 0}, {0.12, 0.12, 0.3}, rng);
+  return w;
+}
+
+TEST(World, OneStepCallsEqualOneLongCall) {
+  // step() fuses the second half kick of a step with the next step's first; the pass at the end
+  // of a call leaves the body arrays as the unfused integrator did: n calls of step(1) must give
+  // the state of one step(n) bit for bit (lean spheres and clumps, EEPA, rolling friction).
+  World a = make_mixed_bed(1), b = make_mixed_bed(1);
+  a.step(3000);
+  for (int k = 0; k < 3000; ++k) b.step(1);
+  EXPECT_GT(a.stats().contacts, 50);
+  EXPECT_EQ(state_hash(a), state_hash(b));
+  for (std::size_t i = 0; i < a.num_bodies(); ++i) {
+    ASSERT_EQ(a.force(i).z, b.force(i).z) << i;
+    ASSERT_EQ(a.omega(i).x, b.omega(i).x) << i;
+  }
+  // a velocity set between calls is the one the next step integrates (for a lean body too)
+  a.set_velocity(0, {0, 0, 0.5});
+  b.set_velocity(0, {0, 0, 0.5});
+  a.step(50);
+  for (int k = 0; k < 50; ++k) b.step(1);
+  EXPECT_EQ(state_hash(a), state_hash(b));
+  EXPECT_GT(a.velocity(0).z, 0.4);
+}
+
+TEST(World, OverlapStatisticsOfTheActiveContacts) {
+  World w = make_mixed_bed(1);
+  w.step(3000);
+  std::vector<double> ov;
+  w.contact_overlap_fractions(ov);
+  ASSERT_EQ(static_cast<std::int64_t>(ov.size()), w.stats().contacts + w.stats().wall_contacts);
+  // the scan recomputes what the force loop's guard saw (positions have not moved since)
+  EXPECT_EQ(*std::max_element(ov.begin(), ov.end()), w.stats().max_overlap_fraction);
+  EXPECT_GT(w.stats().max_overlap_fraction, 0);
+  EXPECT_GE(w.stats().peak_overlap_fraction, w.stats().max_overlap_fraction);
+  w.reset_peak_overlap();
+  w.step(1);
+  EXPECT_EQ(w.stats().peak_overlap_fraction, w.stats().max_overlap_fraction);
+}
+
+TEST(World, SortingASortedWorldChangesNothing) {
+  // sort_spatially leaves an order that is already sorted as it is (no list rebuild), so a bed
+  // held sorted and sorted again when restored goes on bit for bit
+  World a = make_mixed_bed(1), b = make_mixed_bed(1);
+  a.step(1000);
+  b.step(1000);
+  a.sort_spatially();
+  b.sort_spatially();
+  b.sort_spatially();
+  a.step(500);
+  b.step(500);
+  EXPECT_EQ(a.stats().rebuilds, b.stats().rebuilds);
+  EXPECT_EQ(state_hash(a), state_hash(b));
+}
+
+TEST(World, PeriodicResortIsDeterministic) {
+  // re-sorting every 3 rebuilds changes the body order (and the summation order), the same way
+  // in every run
+  WorldSettings ws;
+  ws.dt = 5e-5;
+  ws.skin = 0.0005;
+  ws.law = ContactLaw::Eepa;
+  ws.resort_rebuilds = 3;
+  auto make = [&](int resort) {
+    WorldSettings s = ws;
+    s.resort_rebuilds = resort;
+    World w(s);
+    w.add_material(test::eepa_test_material());
+    const int t = w.add_template(make_template(Shape::SingleSphere, 0.01, 0, 2500));
+    Geometry g;
+    w.add_geometry(g);
+    std::mt19937_64 rng(3);
+    insert_random(w, t, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 200, {0, 0, 0}, {0.12, 0.12, 0.3}, rng);
+    w.step(2000);
+    return w;
+  };
+  World a = make(3), b = make(3), c = make(0);
+  EXPECT_EQ(state_hash(a), state_hash(b));
+  EXPECT_GT(a.stats().rebuilds, 6);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < a.num_bodies(); ++i) moved += a.body_id(i) != c.body_id(i);
+  EXPECT_GT(moved, a.num_bodies() / 4);  // re-sorted: the bodies are no longer in insertion order
+}
+
 TEST(World, TorqueFreeClumpConservesEnergyAndAngularMomentum) {
   WorldSettings ws;
   ws.dt = 1e-5;

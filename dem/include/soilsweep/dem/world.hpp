@@ -59,6 +59,9 @@ struct WorldSettings {
   double period_x = 0, period_y = 0;  // domain [0, L) in each periodic direction
   double max_overlap_fraction = 0.5;  // blow-up guard (overlap / smaller radius)
   double max_speed = 1e30;            // blow-up guard, m/s
+  // Re-sort the bodies spatially (sort_spatially) at every this many neighbour rebuilds, 0 = never.
+  // Body indices change at a re-sort: only for callers that identify bodies by body_id().
+  int resort_rebuilds = 0;
 };
 
 // A sphere's state as the rest of the program sees it (assembled by World::sphere()).
@@ -107,7 +110,8 @@ class World {
   void geometry_changed() { need_rebuild_ = true; }
   // Deletes the bodies with remove[b] != 0; contact history of the others is kept.
   void remove_bodies(const std::vector<char>& remove);
-  // Reorders bodies along a space-filling order of cells (cache locality); history is kept.
+  // Reorders bodies along a space-filling order of cells (cache locality); history is kept. An
+  // order that is already sorted is left as it is (no list rebuild: the run goes on bit for bit).
   void sort_spatially();
 
   // Checkpoint of the dynamic state (dem/src/checkpoint.cpp): bodies, spheres, geometry motion,
@@ -242,6 +246,7 @@ class World {
   std::vector<std::int64_t> tcont_, twcont_;
 
   bool need_rebuild_ = true, forces_valid_ = false;
+  std::int64_t sorted_at_rebuild_ = 0;  // stats_.rebuilds at the last sort_spatially()
   double time_ = 0;
   std::int64_t steps_ = 0;
   WorldStats stats_;
