@@ -166,10 +166,10 @@ TEST(BedReuse, RunsFromPreparedBedsEqualIndependentRuns) {
   // the plate stage may take its own (larger) step from the same bed: the bed is reused, the step
   // changes at first plate motion only, and fewer steps are needed for the same stroke
   v1::SimSpec fast = tiny(0.02, 0.08);
-  fast.mutable_numerics()->set_penetration_rayleigh_fraction(0.2);
+  fast.mutable_numerics()->set_penetration_rayleigh_fraction(0.15);  // validated (bench/README.md); 0.2 trips the 0.9 r guard on some orders
   const Result pen = run(fast, &store);
   EXPECT_EQ(pen.reused_bed, "precompressed");
-  EXPECT_DOUBLE_EQ(pen.dt_s, 0.2 * spec::rayleigh_time_s(fast));
+  EXPECT_DOUBLE_EQ(pen.dt_s, 0.15 * spec::rayleigh_time_s(fast));
   EXPECT_LT(pen.steps, independent.steps);
   ASSERT_EQ(pen.trace.size(), independent.trace.size());
 }
