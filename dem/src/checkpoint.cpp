@@ -185,9 +185,7 @@ void World::load_state(const std::string& in, const std::string& what) {
     if (sbeg_[b] < 0 || sbeg_[b] > sbeg_[b + 1] || static_cast<std::size_t>(sbeg_[b + 1]) > ns) r.bad("sphere ranges are inconsistent");
   blean_.resize(nb);
   for (std::size_t b = 0; b < nb; ++b) blean_[b] = is_lean(b);
-  acc_.assign(static_cast<std::size_t>(requested_threads_), {});
-  accm_.assign(static_cast<std::size_t>(requested_threads_), {});
-  acc_zero_threads_ = 0;
+  acc_zeroed_ = 0;
   params_dirty_ = true;
 }
 

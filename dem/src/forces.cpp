@@ -1,7 +1,8 @@
 // The force loops. One instantiation per (law, periodic, rolling) is chosen once per step; the
-// loops run over a fixed partition of the pair list per thread and accumulate into that thread's
-// buffer, which the body pass (world.cpp) reduces in thread order: results are bit-identical for a
-// fixed thread count (no atomics on floats). The distance test reads the 32-byte SpherePos of
+// loops run over a fixed partition of the spheres per thread (contiguous rows, balanced by
+// entries); a thread writes only its own spheres' accumulators and buffers what it owes a later
+// thread's sphere, applied by the owner in thread and entry order: results are bit-identical for
+// a fixed thread count (no atomics on floats). The distance test reads the 32-byte SpherePos of
 // both sides; only a touching pair reads the SphereKin records and the materials.
 #include <omp.h>
 
@@ -59,8 +60,10 @@ inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
 template <ContactLaw L, bool Periodic, bool Rolling>
 void World::pair_forces(int tid) {
   constexpr int H = history_size<L>();
-  SphereAcc* acc = acc_[static_cast<std::size_t>(tid)].data();
-  double* accm = Rolling ? accm_[static_cast<std::size_t>(tid)].data() : nullptr;
+  SphereAcc* acc = acc_.data();
+  double* accm = Rolling ? accm_.data() : nullptr;
+  std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
+  remote.clear();
   const SpherePos* pos = pos_.data();
   const SphereKin* kin = kin_.data();
   const std::uint8_t* smat = smat_.data();
@@ -134,15 +137,21 @@ void World::pair_forces(int tid) {
       const V3 nxF = cross(g.n, F);
       fx += F.x; fy += F.y; fz += F.z;
       tx -= ai * nxF.x; ty -= ai * nxF.y; tz -= ai * nxF.z;
-      SphereAcc& B = acc[j];
-      B.fx -= F.x; B.fy -= F.y; B.fz -= F.z;
-      B.tx -= aj * nxF.x; B.ty -= aj * nxF.y; B.tz -= aj * nxF.z;
+      double mrj = 0;
       if constexpr (Rolling) {
         // EDEM standard rolling friction: |tau| = mu_r |F_n| |c - X| on each body (direction in the gather)
         const double mu_r = pab.mu_r * fn;
         const V3 oa = off[i], ob = off[j];
         mr += mu_r * norm(V3{oa.x - ai * g.n.x, oa.y - ai * g.n.y, oa.z - ai * g.n.z});
-        accm[j] += mu_r * norm(V3{ob.x + aj * g.n.x, ob.y + aj * g.n.y, ob.z + aj * g.n.z});
+        mrj = mu_r * norm(V3{ob.x + aj * g.n.x, ob.y + aj * g.n.y, ob.z + aj * g.n.z});
+      }
+      if (j < i1) {  // j is this thread's
+        SphereAcc& B = acc[j];
+        B.fx -= F.x; B.fy -= F.y; B.fz -= F.z;
+        B.tx -= aj * nxF.x; B.ty -= aj * nxF.y; B.tz -= aj * nxF.z;
+        if constexpr (Rolling) accm[j] += mrj;
+      } else {
+        remote.push_back({j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj});
       }
     }
     SphereAcc& A = acc[i];
@@ -157,8 +166,8 @@ void World::pair_forces(int tid) {
 template <ContactLaw L, bool Rolling>
 void World::wall_forces(int tid) {
   constexpr int H = history_size<L>();
-  SphereAcc* acc = acc_[static_cast<std::size_t>(tid)].data();
-  double* accm = Rolling ? accm_[static_cast<std::size_t>(tid)].data() : nullptr;
+  SphereAcc* acc = acc_.data();
+  double* accm = Rolling ? accm_.data() : nullptr;
   V3* ga = gacc_.data() + static_cast<std::size_t>(tid) * geoms_.size() * 2;
   const double dt = s_.dt;
   double maxov = tmax_[static_cast<std::size_t>(tid)];
@@ -223,11 +232,11 @@ void World::compute_forces() {
   // the body pass zeroes the accumulators of the threads it knew of; otherwise (outside step(),
   // a thread count changed by the rebuild, rolling switched on) they are zeroed here
   const bool rolling = rolling_;
-  const bool zeroed = (acc_zero_threads_ == T && !rolling) || acc_zero_threads_ == -T;
-  acc_zero_threads_ = 0;
-  for (auto& a : acc_) a.resize(ns);
-  if (rolling)
-    for (auto& a : accm_) a.resize(ns);
+  const bool zeroed = acc_zeroed_ == 2 || (acc_zeroed_ == 1 && !rolling);
+  acc_zeroed_ = 0;
+  acc_.resize(ns);
+  if (rolling) accm_.resize(ns);
+  remote_.resize(static_cast<std::size_t>(T));
   gacc_.assign(static_cast<std::size_t>(T) * ng * 2, V3{});
   tmax_.assign(static_cast<std::size_t>(T), 0);
   tmax_sphere_.assign(static_cast<std::size_t>(T), -1);
@@ -238,9 +247,11 @@ void World::compute_forces() {
   {
     const int t = omp_get_thread_num();
     if (!zeroed) {
-      auto& A = acc_[static_cast<std::size_t>(t)];
-      std::fill(A.begin(), A.end(), SphereAcc{});
-      if (rolling) std::fill(accm_[static_cast<std::size_t>(t)].begin(), accm_[static_cast<std::size_t>(t)].end(), 0.0);
+#pragma omp for schedule(static)
+      for (std::int64_t s = 0; s < static_cast<std::int64_t>(ns); ++s) {
+        acc_[static_cast<std::size_t>(s)] = {};
+        if (rolling) accm_[static_cast<std::size_t>(s)] = 0;
+      }
     }
     if (s_.law == ContactLaw::Eepa) {
       if (periodic) rolling ? pair_forces<ContactLaw::Eepa, true, true>(t) : pair_forces<ContactLaw::Eepa, true, false>(t);
@@ -250,6 +261,18 @@ void World::compute_forces() {
       if (periodic) rolling ? pair_forces<ContactLaw::HertzMindlin, true, true>(t) : pair_forces<ContactLaw::HertzMindlin, true, false>(t);
       else rolling ? pair_forces<ContactLaw::HertzMindlin, false, true>(t) : pair_forces<ContactLaw::HertzMindlin, false, false>(t);
       rolling ? wall_forces<ContactLaw::HertzMindlin, true>(t) : wall_forces<ContactLaw::HertzMindlin, false>(t);
+    }
+    if (T > 1) {  // the earlier threads' contributions to this thread's spheres, in thread and entry order
+#pragma omp barrier
+      const int i0 = row_split_[static_cast<std::size_t>(t)], i1 = row_split_[static_cast<std::size_t>(t) + 1];
+      for (int u = 0; u < t; ++u)
+        for (const Remote& r : remote_[static_cast<std::size_t>(u)]) {
+          if (r.j < i0 || r.j >= i1) continue;
+          SphereAcc& B = acc_[static_cast<std::size_t>(r.j)];
+          B.fx -= r.fx; B.fy -= r.fy; B.fz -= r.fz;
+          B.tx -= r.tx; B.ty -= r.ty; B.tz -= r.tz;
+          if (rolling) accm_[static_cast<std::size_t>(r.j)] += r.mroll;
+        }
     }
   }
   for (std::size_t g = 0; g < ng; ++g) {

@@ -232,9 +232,11 @@ void World::build_lists() {
       row_split_[static_cast<std::size_t>(t)] = static_cast<int>(i);
     }
   }
-  wall_split_.assign(static_cast<std::size_t>(T) + 1, 0);
-  for (int t = 0; t <= T; ++t)
-    wall_split_[static_cast<std::size_t>(t)] = static_cast<int>(wi_.size() * static_cast<std::size_t>(t) / static_cast<std::size_t>(T));
+  // the wall list by the same sphere ranges: a thread's wall contacts are its own spheres'
+  wall_split_.assign(static_cast<std::size_t>(T) + 1, static_cast<int>(wi_.size()));
+  for (int t = 0; t < T; ++t)
+    wall_split_[static_cast<std::size_t>(t)] =
+        static_cast<int>(std::lower_bound(wi_.begin(), wi_.end(), row_split_[static_cast<std::size_t>(t)]) - wi_.begin());
 
   for (std::size_t i = 0; i < ns; ++i) xbuild_[i] = {pos_[i].x, pos_[i].y, pos_[i].z};
   for (std::size_t g = 0; g < geoms_.size(); ++g) gbuild_[g] = geoms_[g].point;

@@ -16,8 +16,6 @@ namespace soilsweep::dem {
 World::World(const WorldSettings& s) : s_(s) {
   if (s_.threads <= 0) s_.threads = omp_get_max_threads();
   requested_threads_ = s_.threads;
-  acc_.resize(static_cast<std::size_t>(s_.threads));
-  accm_.resize(static_cast<std::size_t>(s_.threads));
   if (!(s_.dt > 0)) throw Error("time step must be > 0");
   if (!(s_.skin > 0)) throw Error("neighbour skin must be > 0");
 }
@@ -103,7 +101,7 @@ int World::add_body(int tmpl, double scale, int material, V3 X, Quat q, V3 V, V3
   update_sphere(static_cast<std::size_t>(b));
   for (std::size_t s = static_cast<std::size_t>(sbeg_[static_cast<std::size_t>(b)]); s < pos_.size(); ++s)
     xbuild_[s] = {pos_[s].x, pos_[s].y, pos_[s].z};
-  acc_zero_threads_ = 0;
+  acc_zeroed_ = 0;
   // Forces of the other bodies stay valid (re-evaluating them would advance the contact history
   // twice in one step); the new body joins the pair list at the next rebuild.
   need_rebuild_ = true;
@@ -184,10 +182,8 @@ void World::body_pass(Pass mode) {
   const bool gather = mode != Pass::First, kick2 = mode == Pass::Middle || mode == Pass::Last;
   const bool kick1 = zero, move = zero, store = mode == Pass::Last || mode == Pass::Gather;
   if (zero) {
-    for (int u = 0; u < T; ++u) {
-      acc_[static_cast<std::size_t>(u)].resize(ns);
-      if (rolling) accm_[static_cast<std::size_t>(u)].resize(ns);
-    }
+    acc_.resize(ns);
+    if (rolling) accm_.resize(ns);
   }
   int rebuild = 0;
   std::int64_t fast = -1;
@@ -207,12 +203,10 @@ void World::body_pass(Pass mode) {
       for (std::size_t s = s0; s < s1; ++s) {
         V3 f{}, tq{};
         double m = 0;
-        for (int u = 0; u < T; ++u) {
-          const SphereAcc& a = acc_[static_cast<std::size_t>(u)][s];
-          f += V3{a.fx, a.fy, a.fz};
-          tq += V3{a.tx, a.ty, a.tz};
-          if (rolling) m += accm_[static_cast<std::size_t>(u)][s];
-        }
+        const SphereAcc& a = acc_[s];
+        f += V3{a.fx, a.fy, a.fz};
+        tq += V3{a.tx, a.ty, a.tz};
+        if (rolling) m += accm_[s];
         F += f;
         Tq += cross(off_[s], f) + tq;
         M += m;
@@ -271,10 +265,8 @@ void World::body_pass(Pass mode) {
       const V3 xb = xbuild_[s0];
       const double dx = X.x - xb.x, dy = X.y - xb.y, dz = X.z - xb.z;
       if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
-      for (int u = 0; u < T; ++u) {
-        acc_[static_cast<std::size_t>(u)][s0] = {};
-        if (rolling) accm_[static_cast<std::size_t>(u)][s0] = 0;
-      }
+      acc_[s0] = {};
+      if (rolling) accm_[s0] = 0;
       continue;
     }
     const V3 ib = Ib_[b];
@@ -300,13 +292,11 @@ void World::body_pass(Pass mode) {
     for (std::size_t s = s0; s < s1; ++s) {
       const double dx = pos_[s].x - xbuild_[s].x, dy = pos_[s].y - xbuild_[s].y, dz = pos_[s].z - xbuild_[s].z;
       if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
-      for (int u = 0; u < T; ++u) {
-        acc_[static_cast<std::size_t>(u)][s] = {};
-        if (rolling) accm_[static_cast<std::size_t>(u)][s] = 0;
-      }
+      acc_[s] = {};
+      if (rolling) accm_[s] = 0;
     }
   }
-  if (zero) acc_zero_threads_ = rolling ? -T : T;
+  if (zero) acc_zeroed_ = rolling ? 2 : 1;
   if (fast >= 0) {
     sync_lean_bodies();
     const auto b = static_cast<std::size_t>(fast);
@@ -372,8 +362,7 @@ double World::min_sphere_radius() const {
 
 std::size_t World::bytes_per_sphere() const {
   // SpherePos + SphereKin + accumulators + position at the last build + angular momentum + material
-  return sizeof(SpherePos) + sizeof(SphereKin) + sizeof(SphereAcc) * static_cast<std::size_t>(threads_now_) +
-         2 * sizeof(V3) + 1;
+  return sizeof(SpherePos) + sizeof(SphereKin) + sizeof(SphereAcc) + 2 * sizeof(V3) + 1;
 }
 std::size_t World::bytes_per_pair() const {
   const std::size_t h = s_.law == ContactLaw::Eepa ? 5 : 3;
@@ -403,7 +392,7 @@ void World::remove_bodies(const std::vector<char>& remove) {
   q_.resize(nb); mass_.resize(nb); scale_.resize(nb); mroll_.resize(nb); btmpl_.resize(nb); bmat_.resize(nb);
   blean_.resize(nb); id_.resize(nb);
   pos_.resize(ns); kin_.resize(ns); off_.resize(ns); smat_.resize(ns); xbuild_.resize(ns); sbody_.resize(ns);
-  acc_zero_threads_ = 0;
+  acc_zeroed_ = 0;
   sbeg_ = nsbeg;
   remap_spheres(s_o2n, ns);
   // F_ and T_ were compacted with the bodies: the next half kick uses the forces of the last
@@ -464,7 +453,7 @@ void World::sort_spatially() {
   perm(mroll_); perm(btmpl_); perm(bmat_); perm(blean_); perm(id_);
   sperm(pos_); sperm(kin_); sperm(off_); sperm(smat_); sperm(xbuild_);
   sbody_ = std::move(nsb); sbeg_ = std::move(nbeg);
-  acc_zero_threads_ = 0;
+  acc_zeroed_ = 0;
   remap_spheres(s_o2n, ns);
 }
 

@@ -138,6 +138,39 @@ TEST(World, PeriodicResortIsDeterministic) {
   EXPECT_GT(moved, a.num_bodies() / 4);  // re-sorted: the bodies are no longer in insertion order
 }
 
+TEST(World, TwoThreadsWriteOnlyTheirOwnSpheres) {
+  // 6,400 spheres (two threads' worth) colliding in a periodic box: the pairs whose second sphere
+  // belongs to the other thread go through its buffer; the run is deterministic and agrees with
+  // the one-thread run to rounding (the summation order differs)
+  auto make = [](int threads) {
+    WorldSettings ws;
+    ws.dt = 2e-5;
+    ws.skin = 0.001;
+    ws.threads = threads;
+    ws.periodic_x = ws.periodic_y = true;
+    ws.period_x = ws.period_y = 0.3;
+    World w(ws);
+    Material m;
+    m.rolling_friction = 0.01;
+    w.add_material(m);
+    const int t = w.add_template(make_template(Shape::SingleSphere, 0.005, 0, 2500));
+    Geometry g;
+    w.add_geometry(g);
+    std::mt19937_64 rng(7);
+    insert_random(w, t, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 6400, {0, 0, 0}, {0.3, 0.3, 0.2}, rng);
+    std::normal_distribution<double> nd(0, 1.0);
+    for (std::size_t b = 0; b < w.num_bodies(); ++b) w.set_velocity(b, {nd(rng), nd(rng), nd(rng)});
+    w.step(300);
+    return w;
+  };
+  World a = make(2), b = make(2), c = make(1);
+  EXPECT_EQ(state_hash(a), state_hash(b));
+  EXPECT_GT(a.stats().contacts, 100);
+  double dmax = 0;
+  for (std::size_t i = 0; i < a.num_bodies(); ++i) dmax = std::max(dmax, norm(a.position(i) - c.position(i)));
+  EXPECT_LT(dmax, 1e-7);
+}
+
 TEST(World, TorqueFreeClumpConservesEnergyAndAngularMomentum) {
   WorldSettings ws;
   ws.dt = 1e-5;

@@ -20,8 +20,8 @@
 //   + material 1 + per body (lean flag 1, sphere start 4) 5 + pair-list row start 4     = 202 B
 //   + pair-list entries: 3.88 x (4 j + 1 active + 1 image) + 2.64 touching x 24 history = 86 B
 //   = 288 B (was ~560 B: 128 B sphere record, 64 B accumulator, ~250 B of body arrays, the list)
-// +48 B per extra thread (accumulator copy); clumps add the body arrays (~250 B per body) and
-// 24 B of offset per sphere; rolling friction adds 8 B (rolling-torque accumulator) per thread.
+// No copy per thread (each thread owns a range of spheres); clumps add the body arrays (~250 B per body) and
+// 24 B of offset per sphere; rolling friction adds 8 B (rolling-torque accumulator).
 // Per pair-list entry: 4 (j) + 1 (active flag) + 8*H (history: H = 3 Hertz-Mindlin, 5 EEPA)
 // (+1 image code when periodic).
 #include <cstdint>
@@ -79,7 +79,7 @@ struct alignas(64) SphereKin {  // 64 bytes (one cache line): read for touching 
   double vx, vy, vz, m;      // velocity of the sphere centre, mass of its body
   double wx, wy, wz, inv_i;  // body angular velocity; 1/I for a lean body (unused for clumps)
 };
-struct SphereAcc {  // 48 bytes per sphere and thread
+struct SphereAcc {  // 48 bytes per sphere
   double fx, fy, fz, tx, ty, tz;  // force, torque about the sphere centre
 };
 
@@ -221,9 +221,17 @@ class World {
   std::vector<SphereKin> kin_;
   std::vector<V3> off_;                      // world offset from the body centre (0 for lean bodies)
   std::vector<std::uint8_t> smat_;
-  std::vector<std::vector<SphereAcc>> acc_;  // per thread
-  std::vector<std::vector<double>> accm_;    // per thread: rolling-torque magnitude (rolling only)
-  int acc_zero_threads_ = 0;                 // accumulator copies zeroed by the last body pass (0: none)
+  std::vector<SphereAcc> acc_;
+  std::vector<double> accm_;                 // rolling-torque magnitude (rolling only)
+  int acc_zeroed_ = 0;                       // by the last body pass: 1 forces, 2 forces and rolling
+  // Threads own contiguous ranges of spheres (row_split_) and write only their own accumulators;
+  // a pair whose j lies in a later thread's range goes to the thread's buffer, applied by j's owner
+  // after the force loops in thread and entry order (deterministic for a fixed thread count).
+  struct Remote {
+    int j;
+    double fx, fy, fz, tx, ty, tz, mroll;  // subtracted from j's force and torque; mroll added
+  };
+  std::vector<std::vector<Remote>> remote_;  // per thread
   bool rolling_ = false;
   std::vector<V3> xbuild_;
   std::vector<int> sbody_;
