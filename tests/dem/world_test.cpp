@@ -102,7 +102,9 @@ TEST(World, SortingASortedWorldChangesNothing) {
   b.step(1000);
   a.sort_spatially();
   b.sort_spatially();
-  b.sort_spatially();
+  a.step(1);  // the re-sort's list rebuild
+  b.step(1);
+  b.sort_spatially();  // sorted already: must not ask for another rebuild
   a.step(500);
   b.step(500);
   EXPECT_EQ(a.stats().rebuilds, b.stats().rebuilds);
