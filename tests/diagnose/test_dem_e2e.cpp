@@ -43,18 +43,22 @@ World* g_world = nullptr;
 const std::vector<double> kPlates = {0.06, 0.08};
 const std::vector<int> kSeeds = {11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26};
 
-// The "measured" soil: the tiny preset with a soft 45 mm top layer (cohesionless, friction 0.2) over
-// a 75 mm bottom layer of the preset's cohesive soil given 0.02 m extra pre-compression before the top
-// is placed; traced finely (0.25 mm per point) over a 0.045 m stroke. Built here so that the analysis
-// never sees it.
+// The "measured" soil (engine 1.2, every stage at rest): the tiny preset with a soft 45 mm top layer
+// (cohesionless, friction 0.2) left loose on purpose (the bed as a whole is not pre-compressed) over a
+// 75 mm bottom layer of the preset's cohesive soil pre-compressed 0.04 m before the top is placed;
+// traced finely (0.25 mm per point) over a 0.045 m stroke. Engine 1.1's design (the whole bed
+// pre-compressed 0.02 m, the bottom 0.02 m more) owed its knee to the rebound of the released bed,
+// which loosened the top (docs/reproduction-findings.md 6): at rest it gave no layered_bed (exponent
+// jump 0.58, p = 0.06). Built here so that the analysis never sees it.
 std::string write_two_layer_spec(const std::string& path) {
   v1::SimSpec s = spec::load_sim_spec(SOILSWEEP_SOURCE_DIR "/presets/tiny.textproto");
   s.mutable_bevameter()->set_save_interval_s(0.0025);
   s.mutable_bevameter()->set_duration_s(0.45);
-  s.mutable_numerics()->set_rayleigh_fraction(0.06);  // 0.1 trips the overlap guard on some seeds at 0.04 m
+  s.mutable_numerics()->set_rayleigh_fraction(0.06);  // the database's step (engine 1.1: 0.1 tripped the 0.9 r guard)
+  s.mutable_bed()->set_precompression_m(0);           // the top stays loose: a looser top built on purpose
   auto* bottom = s.mutable_bed()->add_layers();
   bottom->set_thickness_m(0.075);
-  bottom->set_precompression_m(0.02);
+  bottom->set_precompression_m(0.04);
   auto* top = s.mutable_bed()->add_layers();
   top->set_thickness_m(0.045);
   *top->mutable_material() = s.material();
