@@ -17,3 +17,10 @@ add_subdirectory(service)
 # Bed reuse of a finished sweep from its database (issue 8 item 4; bench/README.md "Bed reuse").
 add_executable(reuse_report reuse_report.cpp)
 target_link_libraries(reuse_report PRIVATE soilsweep_db soilsweep_proto soilsweep_flags)
+
+# Coverage of the measured-curve fits (issue 19, docs/fitting.md "Coverage"): bias and 95% interval
+# coverage of n and ln k on synthetic field-instrument files from the published soils.
+add_executable(fit_coverage fit_coverage.cpp)
+target_include_directories(fit_coverage PRIVATE ${PROJECT_SOURCE_DIR}/tests/fitting)
+target_link_libraries(fit_coverage PRIVATE soilsweep_fitting soilsweep_flags)
+target_compile_definitions(fit_coverage PRIVATE SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/data/shared")

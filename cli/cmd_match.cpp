@@ -12,6 +12,7 @@
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/fitting/bernstein.hpp"
 #include "soilsweep/fitting/match.hpp"
+#include "soilsweep/fitting/trials.hpp"
 
 namespace soilsweep::cli {
 namespace {
@@ -46,12 +47,11 @@ Target target_from(const MatchArgs& a) {
                                : p.diameter_m > best->diameter_m))
         best = &p;
     if (!best) throw ExitCode{fail(a.measured + ": no curve in the file")};
-    FitOptions o;
-    o.clusters = fitcmd::clusters_of(*best);
-    const PowerFit f = fit_bernstein(best->pooled.z_m, best->pooled.p_pa, o);
+    // The plate's law combined over its trials (trials.hpp), as `fit` reports it.
+    const CombinedFit f = combine_trials(best->trials);
     if (!f.ok) throw ExitCode{fail(a.measured + ": Bernstein fit failed: " + f.message)};
-    out.t.k = f.k;
-    out.t.n = f.n;
+    out.t.k = f.k.value;
+    out.t.n = f.n.value;
     out.t.z_m = best->averaged.z_mean_m;
     out.t.p_pa = best->averaged.p_pa;
     out.source = a.measured;

@@ -1,7 +1,7 @@
 // soilsweep plot [CURVE.csv] [--db FILE --job ID ...] -o out.png [--log] [--raw] [--title T]
 // p-z curves with their fitted Bernstein law, like the paper's Figures 10-14, drawn by gnuplot run
 // as a subprocess. Measured trials: mean sinkage per pressure level with +-1 sd bars (the
-// trial-to-trial spread), optionally every raw point; simulated jobs from the database: the
+// trial-to-trial spread), optionally every raw point, and the law combined over the trials; simulated jobs from the database: the
 // recorded curve as points. Fits as lines. Writes OUT.dat and OUT.gp next to the PNG; without
 // gnuplot (or SOILSWEEP_GNUPLOT pointing elsewhere) it says so, keeps those files and exits 2.
 #include <cmath>
@@ -17,6 +17,7 @@
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/fitting/bernstein.hpp"
+#include "soilsweep/fitting/trials.hpp"
 
 namespace soilsweep::cli {
 namespace {
@@ -52,8 +53,9 @@ std::string law_rows(double k, double n, double zmax) {
   return s;
 }
 
-std::string fit_title(const PowerFit& f) {
-  return fmt("fit k = %.0f kN/m^{n+2}, n = %.3f", f.k * kKilo, f.n) + fmt(", R^2 = %.3f", f.r2);
+std::string fit_title(const CombinedFit& f) {
+  return fmt("fit k = %.0f kN/m^{n+2}, n = %.3f", f.k.value * kKilo, f.n.value) +
+         fmt(" (mean of %.0f trial fits), R^2 = %.3f", f.trials, f.r2);
 }
 
 void measured_blocks(const PlotArgs& a, std::vector<Block>& blocks) {
@@ -78,15 +80,15 @@ void measured_blocks(const PlotArgs& a, std::vector<Block>& blocks) {
     avg.title = plate + ", mean of " + std::to_string(p.averaged.trials) + " trials +- 1 sd";
     if (!avg.data.empty()) blocks.push_back(avg);
     if (a.no_fit) continue;
-    FitOptions o;
-    o.clusters = fitcmd::clusters_of(p);
-    const PowerFit f = fit_bernstein(p.pooled.z_m, p.pooled.p_pa, o);
+    // The combined law of the trials (trials.hpp): the geometric mean of the trial curves.
+    const CombinedFit f = combine_trials(p.trials);
     if (!f.ok) {
       std::fprintf(stderr, "soilsweep: %s plate %.4g m: no fit drawn: %s\n", a.curve.c_str(), p.diameter_m,
                    f.message.c_str());
       continue;
     }
-    blocks.push_back(Block{law_rows(f.k, f.n, f.z_max_m), "using 1:2 with lines lw 2" + lc, plate + ", " + fit_title(f)});
+    blocks.push_back(Block{law_rows(f.k.value, f.n.value, f.z_max_m), "using 1:2 with lines lw 2" + lc,
+                           plate + ", " + fit_title(f)});
   }
 }
 

@@ -9,6 +9,7 @@ add_library(soilsweep_fitting
   src/bekker.cpp
   src/measured_csv.cpp
   src/preprocess.cpp
+  src/trials.cpp
   src/offset.cpp
   src/two_segment.cpp
   src/reece.cpp

@@ -200,10 +200,14 @@ BekkerFit fit_bekker(std::span<const PlateCurve> curves, const FitOptions& opt) 
   out.fit.ok = true;
   out.ok = true;
 
-  // Verdict.
+  set_bekker_verdict(out);
+  return out;
+}
+
+void set_bekker_verdict(BekkerFit& out) {
   std::vector<std::string> why;
-  if (kc < 0) why.push_back(fmt("kc < 0 (%.4g kN/m^(n+1))", kc / 1e3));
-  if (kphi < 0) why.push_back(fmt("kphi < 0 (%.4g kN/m^(n+2))", kphi / 1e3));
+  if (out.kc.value < 0) why.push_back(fmt("kc < 0 (%.4g kN/m^(n+1))", out.kc.value / 1e3));
+  if (out.kphi.value < 0) why.push_back(fmt("kphi < 0 (%.4g kN/m^(n+2))", out.kphi.value / 1e3));
   if (out.kc.straddles_zero())
     why.push_back(fmt("the 95%% interval of kc [%.4g, %.4g] kN/m^(n+1) straddles zero", out.kc.lo / 1e3, out.kc.hi / 1e3));
   if (out.kphi.straddles_zero())
@@ -220,7 +224,6 @@ BekkerFit fit_bekker(std::span<const PlateCurve> curves, const FitOptions& opt) 
   } else {
     out.reason = "well-posed: kc and kphi positive with intervals clear of zero (" + plates_txt + ")";
   }
-  return out;
 }
 
 }  // namespace soilsweep::fitting

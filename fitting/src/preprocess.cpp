@@ -5,35 +5,200 @@
 #include <cmath>
 #include <numeric>
 
+#include "soilsweep/fitting/bernstein.hpp"
+#include "soilsweep/fitting/offset.hpp"
+
 namespace soilsweep::fitting {
 
 std::vector<size_t> find_spikes(std::span<const double> z, double threshold, int half_window) {
+  // Each reading against the median of its neighbours' readings; where the neighbourhood is
+  // one-sided (the first and last samples) they are carried to it along the local trend (the
+  // median step between successive neighbours), so a trace sampled every few mm keeps its ends.
   std::vector<size_t> out;
   const long n = static_cast<long>(z.size());
-  std::vector<double> w;
-  for (long i = 0; i < n; ++i) {
-    w.clear();
-    for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j)
-      if (j != i) w.push_back(z[static_cast<size_t>(j)]);
-    if (w.empty()) continue;
-    const auto mid = w.begin() + static_cast<long>(w.size() / 2);
-    std::nth_element(w.begin(), mid, w.end());
+  std::vector<double> w, steps;
+  auto median = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
     double med = *mid;
-    if (w.size() % 2 == 0) med = 0.5 * (med + *std::max_element(w.begin(), mid));
-    if (std::abs(z[static_cast<size_t>(i)] - med) > threshold) out.push_back(static_cast<size_t>(i));
+    if (v.size() % 2 == 0) med = 0.5 * (med + *std::max_element(v.begin(), mid));
+    return med;
+  };
+  for (long i = 0; i < n; ++i) {
+    const long lo = std::max(0L, i - half_window), hi = std::min(n - 1, i + half_window);
+    steps.clear();
+    for (long j = lo; j < hi; ++j)
+      if (j != i && j + 1 != i) steps.push_back(z[static_cast<size_t>(j + 1)] - z[static_cast<size_t>(j)]);
+      else if (j + 1 == i && i + 1 <= hi) steps.push_back(0.5 * (z[static_cast<size_t>(i + 1)] - z[static_cast<size_t>(j)]));
+    // A symmetric neighbourhood needs no trend (its median is unbiased along a straight trace,
+    // and it tolerates runs of spikes that would spoil the median step).
+    const double step = steps.empty() || i - lo == hi - i ? 0.0 : median(steps);
+    w.clear();
+    for (long j = lo; j <= hi; ++j)
+      if (j != i) w.push_back(z[static_cast<size_t>(j)] + step * static_cast<double>(i - j));
+    if (w.empty()) continue;
+    if (std::abs(z[static_cast<size_t>(i)] - median(w)) > threshold) out.push_back(static_cast<size_t>(i));
   }
   return out;
 }
 
-std::vector<bool> loading_branch(std::span<const double> p, double unload_fraction,
-                                 double threshold_pa) {
+std::vector<bool> loading_branch(std::span<const double> p, double unload_fraction, double threshold_pa,
+                                 std::span<const double> z) {
   std::vector<bool> keep(p.size(), true);
-  double pmax = -INFINITY;
+  double pmax = -INFINITY, zmax = -INFINITY;
   for (size_t i = 0; i < p.size(); ++i) {
-    if (pmax > 0 && p[i] < pmax * (1 - unload_fraction) - threshold_pa) keep[i] = false;
+    const bool advancing = i < z.size() && z[i] > zmax;
+    if (pmax > 0 && p[i] < pmax * (1 - unload_fraction) - threshold_pa && !advancing) keep[i] = false;
     pmax = std::max(pmax, p[i]);
+    if (i < z.size()) zmax = std::max(zmax, z[i]);
   }
   return keep;
+}
+
+const char* zero_rule_name(ZeroRule r) {
+  switch (r) {
+    case ZeroRule::estimate: return "estimate";
+    case ZeroRule::paper: return "paper";
+    case ZeroRule::file: return "file";
+  }
+  return "?";
+}
+
+namespace {
+
+// Sum of squared pressure residuals of the Bernstein law fitted to (z - z0, p); points at or
+// below z0 count with a model pressure of zero, so every z0 scores the same points.
+double profile_sse(const std::vector<double>& z, const std::vector<double>& p, double z0) {
+  std::vector<double> zs(z.size());
+  for (size_t i = 0; i < z.size(); ++i) zs[i] = z[i] - z0;
+  const PowerFit f = fit_bernstein(zs, p);
+  if (!f.ok) return INFINITY;
+  double sse = 0;
+  for (size_t i = 0; i < z.size(); ++i) {
+    const double e = p[i] - (zs[i] > 0 ? f.k * std::pow(zs[i], f.n) : 0.0);
+    sse += e * e;
+  }
+  return sse;
+}
+
+// z0 in [lo, hi) minimising profile_sse: a 13-point grid, then golden section around the best.
+double profile_contact(const std::vector<double>& z, const std::vector<double>& p, double lo, double hi) {
+  hi = lo + (hi - lo) * (1 - 1e-3);  // keep the first loaded sample strictly after the contact
+  if (!(hi > lo)) return lo;
+  constexpr int kGrid = 13;
+  int best = 0;
+  double best_sse = INFINITY;
+  for (int g = 0; g < kGrid; ++g) {
+    const double s = profile_sse(z, p, lo + (hi - lo) * g / (kGrid - 1));
+    if (s < best_sse) {
+      best_sse = s;
+      best = g;
+    }
+  }
+  double a = lo + (hi - lo) * std::max(0, best - 1) / (kGrid - 1);
+  double b = lo + (hi - lo) * std::min(kGrid - 1, best + 1) / (kGrid - 1);
+  const double r = 0.5 * (std::sqrt(5.0) - 1);
+  double c = b - r * (b - a), d = a + r * (b - a);
+  double fc = profile_sse(z, p, c), fd = profile_sse(z, p, d);
+  for (int it = 0; it < 20; ++it) {
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - r * (b - a);
+      fc = profile_sse(z, p, c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + r * (b - a);
+      fd = profile_sse(z, p, d);
+    }
+  }
+  const double mid = 0.5 * (a + b);
+  return profile_sse(z, p, mid) <= best_sse ? mid : lo + (hi - lo) * best / (kGrid - 1);
+}
+
+}  // namespace
+
+Contact estimate_contact(std::span<const double> z, std::span<const double> p, const std::vector<bool>& keep_in,
+                         const PreprocessOptions& opt) {
+  Contact c;
+  const size_t n = std::min(z.size(), p.size());
+  auto kept = [&](size_t i) { return keep_in.empty() || (i < keep_in.size() && keep_in[i]); };
+  size_t first = n;
+  for (size_t i = 0; i < n; ++i)
+    if (kept(i) && p[i] > opt.contact_threshold_pa) {
+      first = i;
+      break;
+    }
+  if (first == n) return c;
+  c.touched = true;
+  c.first_loaded = first;
+  c.bracket_hi_m = z[first];
+  // Samples before the first loaded one: the contact lies between the lowest of them (the start
+  // of the recorded travel) or the file's zero, whichever is lower, and the first loaded sample. The readings below the threshold are
+  // not taken as unloaded one by one: on a soft or strongly convex soil the foot of the curve
+  // lies below the threshold and within the load cell's noise for several samples.
+  // The file's zero belongs to the bracket too (a logger zeroed at the surface).
+  // A trace whose samples before the first loaded one all read sinkage <= 0 recorded no travel
+  // before contact (a logger zeroed at the surface): it begins loaded, the file's zero holds.
+  bool before = false, travel = false;
+  for (size_t i = 0; i < first; ++i)
+    if (kept(i)) {
+      c.bracket_lo_m = std::min(before ? c.bracket_lo_m : 0.0, z[i]);
+      before = true;
+      travel = travel || z[i] > 0;
+    }
+  if (opt.zero == ZeroRule::paper) {
+    c.z0_m = z[first];
+    c.how = "paper";
+    return c;
+  }
+  if (opt.zero == ZeroRule::file) {
+    c.how = "file";
+    return c;
+  }
+  // The samples from the bracket's low end to the end of the loading branch.
+  std::vector<double> zz, pp;
+  {
+    std::vector<double> pa(p.begin() + static_cast<long>(first), p.begin() + static_cast<long>(n));
+    std::vector<double> za(z.begin() + static_cast<long>(first), z.begin() + static_cast<long>(n));
+    const std::vector<bool> branch = loading_branch(pa, opt.unload_fraction, opt.contact_threshold_pa, za);
+    for (size_t i = 0; i < first && before; ++i)
+      if (kept(i) && z[i] >= c.bracket_lo_m) {
+        zz.push_back(z[i]);
+        pp.push_back(p[i]);
+      }
+    for (size_t i = first; i < n; ++i)
+      if (kept(i) && branch[i - first]) {
+        zz.push_back(z[i]);
+        pp.push_back(p[i]);
+      }
+  }
+  if (before && travel && c.bracket_lo_m < c.bracket_hi_m) {
+    c.how = "bracket";
+    c.z0_m = zz.size() >= 4 ? profile_contact(zz, pp, c.bracket_lo_m, c.bracket_hi_m)
+                            : c.bracket_lo_m + 0.5 * (c.bracket_hi_m - c.bracket_lo_m);
+    return c;
+  }
+  // Begins loaded (or the unloaded samples do not lie before the loaded one): the file's zero,
+  // unless the seating-offset law is preferred by its own test.
+  c.how = "file zero";
+  if (zz.size() >= 8) {
+    const ModelFit b = fit_bernstein_model(zz, pp);
+    const ModelFit o = fit_offset(zz, pp);
+    if (b.ok && o.ok) {
+      c.delta_bic = b.bic - o.bic;
+      // A seating error puts the contact after the file's zero (z0 > 0); a negative z0 is the
+      // offset law bending to the curve's shape, not a seating.
+      if (c.delta_bic > kSeatingDeltaBic && o.value("z0") > 0) {
+        c.z0_m = o.value("z0");
+        c.how = "seating offset";
+      }
+    }
+  }
+  return c;
 }
 
 PreparedTrial prepare_trial(const Trial& t, const PreprocessOptions& opt) {
@@ -46,15 +211,11 @@ PreparedTrial prepare_trial(const Trial& t, const PreprocessOptions& opt) {
     keep[i] = false;
     ++out.spikes_removed;
   }
-  size_t contact = n;
-  for (size_t i = 0; i < n; ++i)
-    if (keep[i] && t.pressure_pa[i] > opt.contact_threshold_pa) {
-      contact = i;
-      break;
-    }
-  if (contact == n) return out;
+  out.contact = estimate_contact(t.sinkage_m, t.pressure_pa, keep, opt);
+  if (!out.contact.touched) return out;
+  const size_t contact = out.contact.first_loaded;
   out.touched = true;
-  const double z0 = opt.rezero ? t.sinkage_m[contact] : 0.0;
+  const double z0 = out.contact.z0_m;
   double first_z = NAN;
   for (size_t i = 0; i < contact; ++i)
     if (keep[i]) {
@@ -63,7 +224,8 @@ PreparedTrial prepare_trial(const Trial& t, const PreprocessOptions& opt) {
     }
   out.seating_m = std::isnan(first_z) ? 0.0 : t.sinkage_m[contact] - first_z;
   std::vector<double> p_after(t.pressure_pa.begin() + static_cast<long>(contact), t.pressure_pa.begin() + static_cast<long>(n));
-  const std::vector<bool> branch = loading_branch(p_after, opt.unload_fraction, opt.contact_threshold_pa);
+  std::vector<double> z_after(t.sinkage_m.begin() + static_cast<long>(contact), t.sinkage_m.begin() + static_cast<long>(n));
+  const std::vector<bool> branch = loading_branch(p_after, opt.unload_fraction, opt.contact_threshold_pa, z_after);
   for (size_t i = contact; i < n; ++i) {
     if (!keep[i]) continue;
     if (!branch[i - contact]) {

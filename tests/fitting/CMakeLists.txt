@@ -5,6 +5,7 @@ add_executable(fitting_tests
   test_measured.cpp
   test_laws.cpp
   test_match.cpp
+  test_coverage.cpp
 )
 target_link_libraries(fitting_tests PRIVATE soilsweep_fitting soilsweep_flags GTest::gtest_main)
 target_compile_definitions(fitting_tests PRIVATE ${SOILSWEEP_TEST_DEFS})

@@ -81,18 +81,30 @@ TEST(Preprocess, SpikesContactUnloadingAndAveraging) {
   EXPECT_NEAR(pt.seating_m, 1.0e-3, 1e-12);
   EXPECT_EQ(pt.unloading_removed, 3u);  // 20, 5, 20 kPa after the 40 kPa peak
   ASSERT_EQ(pt.z_m.size(), 8u);  // 14 - 2 before contact - 1 spike - 3 unloading
-  EXPECT_DOUBLE_EQ(pt.z_m[0], 0.0);
+  // The contact from the data: between the last sample reading no load (0 mm) and the first
+  // loaded one (1.0 mm), the file's sinkage moved by it.
+  EXPECT_EQ(pt.contact.how, "bracket");
+  EXPECT_DOUBLE_EQ(pt.contact.bracket_lo_m, 0.0);
+  EXPECT_DOUBLE_EQ(pt.contact.bracket_hi_m, 1.0e-3);
+  EXPECT_GE(pt.contact.z0_m, 0.0);
+  EXPECT_LT(pt.contact.z0_m, 1.0e-3);
+  EXPECT_NEAR(pt.z_m[0], 1.0e-3 - pt.contact.z0_m, 1e-15);
   EXPECT_EQ(pt.line[0], 4);
+  PreprocessOptions paper;
+  paper.zero = ZeroRule::paper;
+  const PreparedTrial pz = prepare_trial(t, paper);
+  ASSERT_EQ(pz.z_m.size(), 8u);
+  EXPECT_DOUBLE_EQ(pz.z_m[0], 0.0);  // paper section 6: z = 0 at the first loaded sample
   PreprocessOptions keep;
-  keep.rezero = false;
+  keep.zero = ZeroRule::file;
   const PreparedTrial kept = prepare_trial(t, keep);
   ASSERT_EQ(kept.z_m.size(), 8u);
   EXPECT_DOUBLE_EQ(kept.z_m[0], 1.0e-3);
   EXPECT_NEAR(kept.seating_m, 1.0e-3, 1e-12);
   // Two copies of the trial, one with 20% more sinkage: mean and spread per pressure level.
-  PreparedTrial b = pt;
+  PreparedTrial b = pz;
   for (double& z : b.z_m) z *= 1.2;
-  const std::vector<PreparedTrial> two{pt, b};
+  const std::vector<PreparedTrial> two{pz, b};
   const AveragedCurve av = average_trials(two, 5);
   ASSERT_EQ(av.p_pa.size(), 5u);
   EXPECT_EQ(av.trials, 2);

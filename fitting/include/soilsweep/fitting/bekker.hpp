@@ -33,6 +33,9 @@ struct BekkerFit {
 // Curves of the same diameter are pooled. Options: depth window, robust weights (FitOptions).
 BekkerFit fit_bekker(std::span<const PlateCurve> curves, const FitOptions& opt = {});
 
+// Sets ill_posed and reason from kc, kphi, their intervals, plate_radii_m and condition_number.
+void set_bekker_verdict(BekkerFit& f);
+
 // Condition number (2-norm) of the plate system with rows [1/b_i, 1] for radii b_i (m).
 double plate_system_condition_number(std::span<const double> radii_m);
 
