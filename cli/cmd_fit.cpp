@@ -56,7 +56,7 @@ void common_json(Json& j, const PlateData& p, const ModelFit& f, const CombinedF
   j.begin_array("trial_fits");
   for (const auto& t : c->trial_fits) {
     j.begin_object().str("trial", t.name).boolean("ok", t.ok);
-    if (t.ok) j.num("k_kN_per_m_n2", t.k * kKilo).num("n", t.n).integer("points", t.points);
+    if (t.ok) j.num("trial_k_kN_per_m_n2", t.k * kKilo).num("trial_n", t.n).integer("trial_points", t.points);
     else j.str("message", t.message);
     j.num("contact_mm", t.contact_m * 1e3).end_object();
   }

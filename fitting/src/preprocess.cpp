@@ -190,9 +190,11 @@ Contact estimate_contact(std::span<const double> z, std::span<const double> p, c
     const ModelFit o = fit_offset(zz, pp);
     if (b.ok && o.ok) {
       c.delta_bic = b.bic - o.bic;
-      // A seating error puts the contact after the file's zero (z0 > 0); a negative z0 is the
-      // offset law bending to the curve's shape, not a seating.
-      if (c.delta_bic > kSeatingDeltaBic && o.value("z0") > 0) {
+      // A seating error puts the contact after the file's zero, by more than the sensor's
+      // resolution and with an interval clear of zero; a negative z0 is the offset law bending
+      // to the curve's shape, not a seating.
+      const Param* z0 = o.find("z0");
+      if (c.delta_bic > kSeatingDeltaBic && z0 && z0->value > kMinSeatingM && z0->lo > 0) {
         c.z0_m = o.value("z0");
         c.how = "seating offset";
       }

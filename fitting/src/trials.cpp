@@ -75,7 +75,36 @@ AllTrials all_trials(std::span<const CombinedFit> plates, double confidence) {
         a.diameter.push_back(p.plate_diameter_m);
         ns.push_back(t.n);
       }
-  if (!ns.empty()) a.n = mean_t(ns, confidence);
+  if (ns.empty()) return a;
+  a.n = mean_t(ns, confidence);
+  // Plates may differ in n by more than their trials' scatter says (the shared n is a model
+  // assumption): a DerSimonian-Laird between-plate variance tau^2 over the plate means; when it
+  // is positive, the random-effects mean and its standard error replace the trial mean's.
+  std::vector<double> m, v;
+  for (const auto& p : plates)
+    if (p.ok && p.trials >= 2 && p.n.se > 0) {
+      m.push_back(p.n.value);
+      v.push_back(p.n.se * p.n.se);
+    }
+  if (m.size() < 2) return a;
+  double sw = 0, sw2 = 0, swm = 0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    sw += 1 / v[i];
+    sw2 += 1 / (v[i] * v[i]);
+    swm += m[i] / v[i];
+  }
+  const double fixed = swm / sw;
+  double q = 0;
+  for (size_t i = 0; i < m.size(); ++i) q += (m[i] - fixed) * (m[i] - fixed) / v[i];
+  const double tau2 = std::max(0.0, (q - static_cast<double>(m.size() - 1)) / (sw - sw2 / sw));
+  if (!(tau2 > 0)) return a;
+  double w = 0, wm = 0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    w += 1 / (v[i] + tau2);
+    wm += m[i] / (v[i] + tau2);
+  }
+  a.n.mean = wm / w;
+  a.n.se = std::max(a.n.se, std::sqrt(1 / w));
   return a;
 }
 

@@ -16,6 +16,7 @@
 #include "soilsweep/fitting/bekker.hpp"
 #include "soilsweep/fitting/match.hpp"
 #include "soilsweep/fitting/preprocess.hpp"
+#include "soilsweep/fitting/trials.hpp"
 #include "support.hpp"
 
 namespace fs = std::filesystem;
@@ -86,19 +87,35 @@ TEST_F(FitCommands, FitBernsteinJsonMatchesTheLibrary) {
   ASSERT_EQ(d.size(), 2u);
   EXPECT_DOUBLE_EQ(d[0], 0.04);
   EXPECT_DOUBLE_EQ(d[1], 0.045);
-  // Same numbers as the library on the same preprocessing.
+  // Same numbers as the library on the same preprocessing: the trials combined by default ...
   const auto plates = prepare_plates(read_measured_csv(data("lhs1.csv")));
   const auto n = numbers_of(r.out, "n");
   const auto k = numbers_of(r.out, "k_kN_per_m_n2");
   const auto pts = numbers_of(r.out, "points");
   ASSERT_EQ(n.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
+    const CombinedFit c = combine_trials(plates[i].trials);
+    EXPECT_NEAR(n[i], c.n.value, 1e-8);
+    EXPECT_NEAR(k[i], c.k.value * 1e-3, 1e-6 * k[i]);
+    EXPECT_EQ(pts[i], c.points);
+  }
+  EXPECT_NE(r.out.find("\"combined\": \"mean over trials\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"contact_correction_mm\""), std::string::npos);
+  EXPECT_EQ(numbers_of(r.out, "trial_n").size(), 30u);  // 15 trials on each plate
+  // ... and all points in one least squares with --pool (the earlier rule).
+  const Proc pooled = run("fit " + data("lhs1.csv") + " --pool --json");
+  ASSERT_EQ(pooled.rc, 0) << pooled.err;
+  const auto pn = numbers_of(pooled.out, "n");
+  const auto pk = numbers_of(pooled.out, "k_kN_per_m_n2");
+  const auto ppts = numbers_of(pooled.out, "points");
+  ASSERT_EQ(pn.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
     FitOptions o;
     o.clusters = plates[i].pooled.trial;
     const PowerFit f = fit_bernstein(plates[i].pooled.z_m, plates[i].pooled.p_pa, o);
-    EXPECT_NEAR(n[i], f.n, 1e-8);
-    EXPECT_NEAR(k[i], f.k * 1e-3, 1e-6 * k[i]);
-    EXPECT_EQ(pts[i], f.points);
+    EXPECT_NEAR(pn[i], f.n, 1e-8);
+    EXPECT_NEAR(pk[i], f.k * 1e-3, 1e-6 * pk[i]);
+    EXPECT_EQ(ppts[i], f.points);
   }
   const Proc t = run("fit " + data("lhs1.csv") + " --zmax 0.01");
   ASSERT_EQ(t.rc, 0) << t.err;
@@ -151,8 +168,14 @@ TEST_F(FitCommands, KeepZeroFitsAnAlreadyZeroedCurveExactly) {
   EXPECT_NEAR(numbers_of(kept.out, "k_kN_per_m_n2").at(0), 2000, 1e-3);
   // The paper's re-zeroing at the first sample above the threshold shifts this curve by one
   // sample (1 mm) and so changes n: the option matters.
-  const Proc rez = run("fit " + f.string() + " --json");
+  const Proc rez = run("fit " + f.string() + " --zero paper --json");
   EXPECT_GT(std::abs(numbers_of(rez.out, "n").at(0) - 0.8), 0.01);
+  // The default estimates the contact from the data: the only sample before the first loaded one
+  // is the file's zero (a logger zeroed at the surface), so the file's zero holds.
+  const Proc est = run("fit " + f.string() + " --json");
+  ASSERT_EQ(est.rc, 0) << est.err;
+  EXPECT_NEAR(numbers_of(est.out, "n").at(0), 0.8, 1e-6);
+  EXPECT_NE(est.out.find("\"file_zero\": 1"), std::string::npos) << est.out;
 }
 
 TEST_F(FitCommands, MalformedCsvNamesFileLineAndExpectation) {

@@ -23,7 +23,7 @@ enum class ZeroRule {
   // included, the model reading zero before z0); where the trace begins loaded (no sample before
   // the first loaded one, or none at a sinkage above the file's zero: a logger zeroed at the
   // surface), the file's zero holds unless the seating-offset law beats the Bernstein law by
-  // more than 10 in BIC on that trace with a seating z0 > 0.
+  // more than 10 in BIC on that trace with a seating z0 > 0.25 mm, its interval clear of zero.
   estimate,
   // Paper section 6: z = 0 at the first loaded sample (for simulated traces saved every
   // 0.25 mm of travel; on field curves sampled every 1-3 mm it shifts the curve by one sample).
@@ -50,6 +50,9 @@ struct PreprocessOptions {
 // BIC margin by which the seating-offset law must beat the Bernstein law on a trace that begins
 // loaded before its z0 replaces the file's zero ("very strong", Kass & Raftery 1995, as diagnose).
 inline constexpr double kSeatingDeltaBic = 10.0;
+// ... and its z0 must exceed the sensor resolution (as diagnose's min_offset_m) with a 95%
+// interval clear of zero.
+inline constexpr double kMinSeatingM = 0.25e-3;
 
 // The contact point of one trace (ZeroRule), in the file's sinkage coordinates.
 struct Contact {

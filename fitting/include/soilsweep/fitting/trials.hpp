@@ -3,7 +3,9 @@
 // on its own, and the law of the plate is the mean over trials of ln k and n, with Student-t
 // intervals over the trials (m - 1 dof): the trials are the independent units. The combined law
 // exp(mean ln k) z^(mean n) is the geometric mean of the trial curves at every depth. Bekker and
-// Reece across plates: n is the mean over every trial of every plate; each trial's k is moved to
+// Reece across plates: n is the mean over every trial of every plate (when the plates' own means
+// differ by more than their trials' scatter allows, the DerSimonian-Laird random-effects mean
+// over plates and its larger standard error; t on trials - 1 dof); each trial's k is moved to
 // that n at its own reference depth, and kc, kphi (kc', kphi') are the least squares over the
 // trials of the linear plate system, with t intervals on (trials - coefficients) dof.
 //
