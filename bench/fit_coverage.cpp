@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
   std::printf("coverage study: %d synthetic soils (%zu published soils x start x units), 3 plates of 0.10-0.30 m, "
               "5-15 trials per plate, 1-3 mm spacing, 3-8%% pressure noise, 0.1 mm sinkage noise, 5-20%% trial "
               "scatter in sinkage, load cap at 30-80 mm of the mean curve (at least 20 kPa within 0.25 m)\n\n", draws, soils.size());
-  std::printf("| rule | law | intervals | bias n (se) | RMS n err | n coverage | bias ln k (se) | ln k coverage | "
+  std::printf("| rule | law | fits | bias n (se) | RMS n err | n coverage | bias ln k (se) | ln k coverage | "
               "kc / kphi coverage | failed |\n|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [rule, laws] : T)
     for (const auto& [law, t] : laws) {
@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
       else std::printf("- | %d |\n", t.fail);
     }
   std::printf("\nthe default rule (estimate+trials), Bernstein per plate, by how the file starts:\n\n"
-              "| start | intervals | bias n (se) | n coverage | bias ln k (se) | ln k coverage |\n|---|---|---|---|---|---|\n");
+              "| start | fits | bias n (se) | n coverage | bias ln k (se) | ln k coverage |\n|---|---|---|---|---|---|\n");
   for (const auto& [s, t] : by_start)
     std::printf("| %s | %d | %+.4f (%.4f) | %.1f%% | %+.4f (%.4f) | %.1f%% |\n", s.c_str(), t.n, t.n_bias / t.n,
                 Tally::se(t.n_bias, t.n_bias2, t.n), 100.0 * t.n_in / t.n, t.lk_bias / t.n,

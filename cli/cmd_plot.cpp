@@ -4,6 +4,7 @@
 // trial-to-trial spread), optionally every raw point, and the law combined over the trials; simulated jobs from the database: the
 // recorded curve as points. Fits as lines. Writes OUT.dat and OUT.gp next to the PNG; without
 // gnuplot (or SOILSWEEP_GNUPLOT pointing elsewhere) it says so, keeps those files and exits 2.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -87,7 +88,11 @@ void measured_blocks(const PlotArgs& a, std::vector<Block>& blocks) {
                    f.message.c_str());
       continue;
     }
-    blocks.push_back(Block{law_rows(f.k.value, f.n.value, f.z_max_m), "using 1:2 with lines lw 2" + lc,
+    // Drawn to the deepest trial mean (beyond it only the softest trials record: the load cap).
+    double z_draw = f.z_max_m;
+    if (!p.averaged.z_mean_m.empty())
+      z_draw = *std::max_element(p.averaged.z_mean_m.begin(), p.averaged.z_mean_m.end());
+    blocks.push_back(Block{law_rows(f.k.value, f.n.value, z_draw), "using 1:2 with lines lw 2" + lc,
                            plate + ", " + fit_title(f)});
   }
 }
