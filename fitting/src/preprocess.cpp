@@ -55,15 +55,6 @@ std::vector<bool> loading_branch(std::span<const double> p, double unload_fracti
   return keep;
 }
 
-const char* zero_rule_name(ZeroRule r) {
-  switch (r) {
-    case ZeroRule::estimate: return "estimate";
-    case ZeroRule::paper: return "paper";
-    case ZeroRule::file: return "file";
-  }
-  return "?";
-}
-
 namespace {
 
 // Sum of squared pressure residuals of the Bernstein law fitted to (z - z0, p); points at or

@@ -14,15 +14,18 @@ double ReeceFit::predict(double b, double z) const {
   return (c_pa * kcp + gamma_n_per_m3 * (b / 2) * kphi_prime.value) * std::pow(z / b, n.value);
 }
 
-ReeceFit fit_reece(std::span<const PlateCurve> curves, double c_pa, double gamma, const FitOptions& opt) {
+ReeceFit reece_inputs(double c_pa, double gamma) {
   ReeceFit out;
   out.c_pa = c_pa;
   out.gamma_n_per_m3 = gamma;
   out.fit.model = "reece";
-  if (!(gamma > 0) || c_pa < 0) {
-    out.message = "Reece needs a unit weight gamma > 0 and a cohesion c >= 0";
-    return out;
-  }
+  if (!(gamma > 0) || c_pa < 0) out.message = "Reece needs a unit weight gamma > 0 and a cohesion c >= 0";
+  return out;
+}
+
+ReeceFit fit_reece(std::span<const PlateCurve> curves, double c_pa, double gamma, const FitOptions& opt) {
+  ReeceFit out = reece_inputs(c_pa, gamma);
+  if (!out.message.empty()) return out;
   const bool with_c = c_pa > 0;
   const bool rel = opt.errors == ErrorModel::relative;
   // Points with their plate diameter; the scaled depth is zeta = z / b.

@@ -268,14 +268,8 @@ BekkerFit combine_bekker(std::span<const CombinedFit> plates, const FitOptions& 
 }
 
 ReeceFit combine_reece(std::span<const CombinedFit> plates, double c_pa, double gamma, const FitOptions& opt) {
-  ReeceFit out;
-  out.c_pa = c_pa;
-  out.gamma_n_per_m3 = gamma;
-  out.fit.model = "reece";
-  if (!(gamma > 0) || c_pa < 0) {
-    out.message = "Reece needs a unit weight gamma > 0 and a cohesion c >= 0";
-    return out;
-  }
+  ReeceFit out = reece_inputs(c_pa, gamma);
+  if (!out.message.empty()) return out;
   const bool with_c = c_pa > 0;
   int sizes = 0;
   for (const auto& p : plates) sizes += p.ok ? 1 : 0;

@@ -31,7 +31,6 @@ enum class ZeroRule {
   // The file's zero (curves already zeroed, e.g. exported simulated traces).
   file
 };
-const char* zero_rule_name(ZeroRule r);  // "estimate" | "paper" | "file"
 
 struct PreprocessOptions {
   // "Non-zero" pressure: above this threshold. 100 Pa = 0.1 kPa, ~12 counts of a 0.01 N load

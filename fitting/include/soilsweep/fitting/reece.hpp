@@ -22,6 +22,10 @@ struct ReeceFit {
   double c_pa = 0, gamma_n_per_m3 = 0;
 };
 
+// A result holding the inputs (model "reece"); `message` set when they are invalid (gamma <= 0
+// or c < 0). Shared by fit_reece and combine_reece (trials.hpp).
+ReeceFit reece_inputs(double c_pa, double gamma_n_per_m3);
+
 // Joint fit over curves of >= 2 plate sizes (one plate suffices when c = 0), with the soil's
 // cohesion c (Pa) and unit weight gamma (N/m^3) known.
 ReeceFit fit_reece(std::span<const PlateCurve> curves, double c_pa, double gamma_n_per_m3,
