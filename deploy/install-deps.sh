@@ -17,6 +17,7 @@ PACKAGES=(
   libcli11-dev                    # CLI11
   gnuplot-nox                     # soilsweep plot
   python3-yaml                    # manifest checks in the tests
+  systemd                         # systemd-analyze verify of deploy/systemd in the tests
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -5,6 +5,12 @@ set(SOILSWEEP_TEST_DEFS
   SOILSWEEP_BIN="$<TARGET_FILE:soilsweep>"
   SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/data/shared")
+# Tests whose heartbeats are sub-second and that count attempts exactly hold the resource lock
+# `heartbeat_timing`; so do the tests that run DEM jobs on several processes or threads at once (the
+# diagnose end to end, the --extend runs, the multi-host test). ctest never runs two holders of
+# the lock together, so a DEM run beside it cannot starve a worker's heartbeat past the scheduler's
+# liveness (0.1 s x 5 in tests/service/cluster.hpp) and turn one lease into two attempts.
+set(SOILSWEEP_TIMING_LOCK RESOURCE_LOCK heartbeat_timing)
 add_subdirectory(spec)
 add_subdirectory(dem)
 add_subdirectory(fitting)

@@ -4,6 +4,7 @@ add_executable(test_dem
   world_test.cpp
   run_test.cpp
   bed_reuse_test.cpp
+  reference_test.cpp
 )
 target_link_libraries(test_dem PRIVATE soilsweep_dem soilsweep_simconfig soilsweep_spec soilsweep_flags
                       GTest::gtest_main)

@@ -1,6 +1,7 @@
 // SimSpec -> Config mapping of the presets, and `soilsweep run --preset tiny` end to end.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include "soilsweep/dem/config.hpp"
 #include "soilsweep/spec/spec.hpp"
 #include "soilsweep/worker/sim_config.hpp"
+#include "reference.hpp"
 
 namespace soilsweep {
 namespace {
@@ -99,6 +101,24 @@ TEST(RunCommand, TinyPresetGivesRisingPressureSinkageCurve) {
   double first = 0, last = 0;
   for (std::size_t k = 0; k < n3; ++k) { first += p[k]; last += p[z.size() - 1 - k]; }
   EXPECT_GT(last, 1.5 * first);
+  // The command's trace is the engine's stored reference trace (reference_test.cpp) as the command
+  // prints it (t to 6, the rest to 9 significant digits): line for line, exactly.
+  const std::filesystem::path ref = dem::reference_dir() / "tiny.trace.csv";
+  ASSERT_TRUE(std::filesystem::exists(ref)) << ref << ": no stored reference for engine '" << dem::engine_version()
+                               << "' (tests/reference/regenerate.sh)";
+  std::ifstream stored_in(ref), got_in(out + "/trace.csv");
+  std::string stored_line, got_line;
+  std::getline(stored_in, stored_line);
+  std::getline(got_in, got_line);
+  for (int line = 2; std::getline(stored_in, stored_line); ++line) {
+    double v[5];
+    ASSERT_EQ(std::sscanf(stored_line.c_str(), "%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4]), 5);
+    char want[256];
+    std::snprintf(want, sizeof want, "%.6g,%.9g,%.9g,%.9g,%.9g", v[0], v[1], v[2], v[3], v[4]);
+    ASSERT_TRUE(static_cast<bool>(std::getline(got_in, got_line))) << "trace.csv ends before line " << line;
+    ASSERT_EQ(got_line, want) << "trace.csv:" << line << " differs from " << ref;
+  }
+  EXPECT_FALSE(static_cast<bool>(std::getline(got_in, got_line))) << "trace.csv is longer than " << ref;
   std::ifstream js(out + "/summary.json");
   std::stringstream ss;
   ss << js.rdbuf();

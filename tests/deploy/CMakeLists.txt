@@ -10,4 +10,4 @@ target_link_libraries(deploy_tests PRIVATE soilsweep_flags soilsweep_scheduler s
                       SQLite::SQLite3 GTest::gtest_main)
 target_compile_definitions(deploy_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(deploy_tests soilsweep)
-gtest_discover_tests(deploy_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(deploy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ${SOILSWEEP_TIMING_LOCK})

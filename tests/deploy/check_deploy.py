@@ -198,9 +198,11 @@ def check_systemd(src):
             problem(f"{unit}: ExecStart does not run {BIN_PATH}")
     if "%i" not in open(os.path.join(d, "soilsweep-worker@.service")).read():
         problem("soilsweep-worker@.service does not use its instance name")
-    analyze = subprocess.run(["which", "systemd-analyze"], capture_output=True).returncode == 0
-    if analyze:
-        import shutil
+    import shutil
+    if shutil.which("systemd-analyze") is None:
+        # Not skipped: an unverified unit file is what this check exists to prevent.
+        problem("systemd-analyze not found: install the Debian package systemd (deploy/install-deps.sh does)")
+    else:
         import tempfile
         with tempfile.TemporaryDirectory() as tmp:
             for f in os.listdir(d):

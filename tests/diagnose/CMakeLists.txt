@@ -12,7 +12,7 @@ target_link_libraries(diagnose_tests PRIVATE diagnose_synth soilsweep_diagnose s
                       soilsweep_flags GTest::gtest_main)
 target_compile_definitions(diagnose_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(diagnose_tests soilsweep)
-gtest_discover_tests(diagnose_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(diagnose_tests DISCOVERY_TIMEOUT 60 PROPERTIES ${SOILSWEEP_TIMING_LOCK})
 
 # Detection and false-positive rates over many seeds (the numbers in docs/diagnosis.md).
 add_executable(diagnose_study test_study.cpp)
@@ -27,4 +27,5 @@ target_link_libraries(diagnose_e2e PRIVATE diagnose_synth soilsweep_spec soilswe
                       GTest::gtest_main)
 target_compile_definitions(diagnose_e2e PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(diagnose_e2e soilsweep)
-gtest_discover_tests(diagnose_e2e DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration" TIMEOUT 900)
+gtest_discover_tests(diagnose_e2e DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration" TIMEOUT 900
+                     ${SOILSWEEP_TIMING_LOCK})

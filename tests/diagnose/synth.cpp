@@ -1,6 +1,7 @@
 // Synthetic measured data with one planted effect (see synth.hpp).
 #include "synth.hpp"
 
+#include "../common/draws.hpp"
 #include "../fitting/support.hpp"
 
 #include <algorithm>
@@ -53,12 +54,18 @@ const char* plant_name(Plant p) {
   return "?";
 }
 
+const char* form_name(Form f) { return f == Form::model ? "model" : "other"; }
+
 Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed) {
-  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(opt.plant));
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(opt.plant) +
+                      (opt.form == Form::other ? 0x5bd1e995ULL : 0));
+  test::Normal normal;  // fixed algorithms: the same data sets under every standard library
+  auto gauss = [&] { return normal(rng); };
+  auto uni = [&](double a, double b) { return test::uniform(rng, a, b); };
+  const bool other = opt.form == Form::other;
   Synth s;
   s.plant = opt.plant;
+  s.form = opt.form;
 
   // The soil: unload cycles use the KRC coarse pit, whose k0/Au were fitted with it; the
   // Reece size effect needs n < 1 to show (k ~ b^(1-n)); otherwise 0.5 <= n <= 1.2.
@@ -82,34 +89,87 @@ Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed) {
 
   // Planted magnitudes, drawn from the ranges of the real data (docs/diagnosis.md).
   double z0 = 0, H = 0, dn = 0, g = 0, beta = 0;
+  // the other forms (synth.hpp): soft-layer thickness and its pressure scale (relative to k z^n at
+  // its depth), the layer's quadratic gain, Gibson depth, Reece's cohesive share, unload curvature
+  double soft_h = 0, soft_f = 0, quad = 0, z_gibson = 0, reece_ratio = 0, curve_m = 0, sd_ln_k = 0;
   const double z_c = std::sqrt(0.002 * opt.z_max_m);  // centre (log) of the loaded range
+  const double d_lo = *std::min_element(opt.diameters_m.begin(), opt.diameters_m.end());
+  const double d_hi = *std::max_element(opt.diameters_m.begin(), opt.diameters_m.end());
   switch (opt.plant) {
-    case Plant::seating_offset: z0 = uni(1.5e-3, 4e-3); break;
+    case Plant::none:
+      if (other) sd_ln_k = opt.scatter_ln_z;  // the same ln p scatter as ln z scatter gives at n = 1
+      break;
+    case Plant::seating_offset:
+      if (other) {
+        soft_h = uni(1.5e-3, 4e-3);
+        soft_f = uni(0.05, 0.2);
+        s.offset_m = soft_h;
+      } else {
+        z0 = s.offset_m = uni(1.5e-3, 4e-3);
+      }
+      break;
     case Plant::layered_bed:
-      H = uni(1.0, 1.5) * r_min;
-      dn = uni(1.0, 2.0);
+      H = s.interface_m = uni(1.0, 1.5) * r_min;
+      if (other) quad = uni(2.0, 5.0);
+      else dn = uni(1.0, 2.0);
       break;
     case Plant::depth_gradient:
-      s.exponent_change = uni(0.6, 1.0);
-      g = s.exponent_change / std::log(opt.z_max_m / 0.002);
+      if (other) {
+        z_gibson = uni(5e-3, 15e-3);
+        s.exponent_change = opt.z_max_m / (opt.z_max_m + z_gibson) - 0.002 / (0.002 + z_gibson);
+      } else {
+        s.exponent_change = uni(0.6, 1.0);
+        g = s.exponent_change / std::log(opt.z_max_m / 0.002);
+      }
       break;
-    case Plant::plate_size_effect: beta = 1.0 - n; break;
+    case Plant::plate_size_effect:
+      if (other) {
+        // gamma b k'phi / (c k'c) at b_ref: cohesion dominates, so p falls with b (exponent ~ -n)
+        reece_ratio = uni(0.05, 0.2);
+        s.size_exponent = std::log((1 + reece_ratio * 0.5 * d_hi / b_ref) / (1 + reece_ratio * 0.5 * d_lo / b_ref)) /
+                              std::log(d_hi / d_lo) - n;
+      } else {
+        beta = s.size_exponent = 1.0 - n;
+      }
+      break;
+    case Plant::unload_reload:
+      if (other) curve_m = uni(1.5, 2.5);
+      break;
     case Plant::outliers: s.spike_fraction = uni(0.01, 0.03); break;
-    default: break;
   }
-  s.offset_m = z0;
-  s.interface_m = H;
-  s.size_exponent = beta;
   const double m_sharp = 8.0;  // sharpness of the layer's knee
 
-  auto curve = [=](double z, double diameter, double scale, double off) {
+  // The soil alone (no soft top layer).
+  auto soil_curve = [=](double z, double diameter, double scale, double off) {
     const double t = z - off;
     if (!(t > 0)) return 0.0;
-    const double kb = k_ref * std::pow(0.5 * diameter / b_ref, beta);
+    double kb = k_ref * std::pow(0.5 * diameter / b_ref, beta);
+    if (reece_ratio > 0) {  // Reece: (c k'c + gamma b k'phi) (z / b)^n, equal to k_ref z^n at b_ref
+      const double b = 0.5 * diameter;
+      kb = k_ref * (1 + reece_ratio * b / b_ref) / (1 + reece_ratio) * std::pow(b / b_ref, -n);
+    }
     double lp = std::log(kb) + n * std::log(t / scale);
-    if (H > 0) lp += dn / m_sharp * std::log1p(std::pow(t / H, m_sharp));
+    if (H > 0 && dn > 0) lp += dn / m_sharp * std::log1p(std::pow(t / H, m_sharp));
+    if (quad > 0 && t > H) lp += std::log1p(quad * std::pow((t - H) / H, 2));
     if (g != 0) lp += 0.5 * g * std::pow(std::log(t / z_c), 2);
+    if (z_gibson > 0) lp += std::log1p(t / z_gibson);
     return std::exp(lp);
+  };
+  // With a soft top layer of thickness h in series: the recorded sinkage is the soil's plus the
+  // layer's compression h (1 - exp(-p / p_s)); p(z) is found by bisection (z(p) is increasing).
+  auto curve = [=](double z, double diameter, double scale, double off) {
+    if (soft_h <= 0) return soil_curve(z, diameter, scale, off);
+    const double p_s = soft_f * soil_curve(soft_h, diameter, scale, 0.0);
+    auto z_of = [&](double p) {
+      const double kz = soil_curve(1.0, diameter, scale, 0.0);  // k of this plate and trial (z = 1 m)
+      return std::pow(p / kz, 1.0 / n) + soft_h * (1 - std::exp(-p / p_s));
+    };
+    double lo = 0, hi = soil_curve(z, diameter, scale, 0.0);  // z_of(hi) >= z
+    for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (z_of(mid) < z ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
   };
   s.population = [=](double z, double diameter) { return curve(z, diameter, 1.0, z0); };
 
@@ -120,13 +180,14 @@ Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed) {
       TrialTruth tt;
       tr.id = std::string("synthetic-") + plant_name(opt.plant) + "-" + std::to_string(trial_no);
       tr.plate_diameter_m = D;
-      const double scale = std::exp(opt.scatter_ln_z * gauss(rng));
-      const double off = z0 > 0 ? std::max(0.0, z0 + 1.5e-4 * gauss(rng)) : 0.0;
+      // trial scatter: in the sinkage scale, or (Plant::none, other form) in k
+      const double scale = sd_ln_k > 0 ? std::exp(-gauss() * sd_ln_k / n) : std::exp(opt.scatter_ln_z * gauss());
+      const double off = z0 > 0 ? std::max(0.0, z0 + 1.5e-4 * gauss()) : 0.0;
       tt.p_virgin = [=](double z) { return curve(z, D, scale, off); };
       const double p_peak = curve(opt.z_max_m, D, scale, off);
       auto push = [&](double z, double p, bool unload) {
-        tr.z_m.push_back(z + opt.noise_z_m * gauss(rng));
-        tr.p_pa.push_back(p * (1 + opt.noise_p_rel * gauss(rng)) + opt.noise_p_abs_pa * gauss(rng));
+        tr.z_m.push_back(z + opt.noise_z_m * gauss());
+        tr.p_pa.push_back(p * (1 + opt.noise_p_rel * gauss()) + opt.noise_p_abs_pa * gauss());
         tt.p_true.push_back(p);
         tt.on_unload.push_back(unload);
         tt.spike.push_back(false);
@@ -142,10 +203,19 @@ Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed) {
         const double p = z <= off ? uni(0.0, 0.005) * p_peak : curve(z, D, scale, off);
         push(z, p, false);
         if (next_unload < z_unload.size() && z >= z_unload[next_unload]) {
+          if (trial_no == 0) s.unload_at_m.push_back(z);
           const double ku = s.k0 + s.au * z;  // Wong: unload slope grows with unload sinkage
-          const double dz = 0.9 * p / ku;
-          for (int u = 1; u <= 8; ++u) push(z - dz * u / 8, p - ku * dz * u / 8, true);
-          for (int u = 7; u >= 1; --u) push(z - dz * u / 8, p - ku * dz * u / 8, true);
+          if (curve_m > 0) {
+            // curved: p = p_u s^m on z = z_p + s (z_u - z_p), initial slope ku, down to 10 % of p_u
+            const double span = curve_m * p / ku, s_end = std::pow(0.1, 1 / curve_m);
+            auto at = [&](int u) { return 1 - (1 - s_end) * u / 8.0; };
+            for (int u = 1; u <= 8; ++u) push(z - span * (1 - at(u)), p * std::pow(at(u), curve_m), true);
+            for (int u = 7; u >= 1; --u) push(z - span * (1 - at(u)), p * std::pow(at(u), curve_m), true);
+          } else {
+            const double dz = 0.9 * p / ku;
+            for (int u = 1; u <= 8; ++u) push(z - dz * u / 8, p - ku * dz * u / 8, true);
+            for (int u = 7; u >= 1; --u) push(z - dz * u / 8, p - ku * dz * u / 8, true);
+          }
           ++next_unload;
         }
       }
@@ -183,7 +253,8 @@ void write_csv(const Synth& s, const std::string& path) {
 SizeDraw make_size_series(bool grain, double change, double sd_replicate, int replicates, double measured_sd,
                           int trials, std::uint64_t seed) {
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + (grain ? 11u : 13u));
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  test::Normal normal;
+  auto gauss = [&](std::mt19937_64& r) { return normal(r); };
   SizeDraw d;
   d.series.label = grain ? "synthetic grain series" : "synthetic box series";
   d.series.plate_diameter_m = 0.08;

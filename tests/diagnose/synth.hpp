@@ -16,8 +16,25 @@ namespace soilsweep::diagnose_test {
 enum class Plant { none, seating_offset, layered_bed, depth_gradient, plate_size_effect, unload_reload, outliers };
 const char* plant_name(Plant p);
 
+// How the effect is planted. `model`: the form the detector fits (the tests of detection power).
+// `other`: a physically different form of the same effect that no detector models exactly (the
+// tests that the diagnosis is not circular):
+//   none               trial scatter in k (ln p) instead of in the sinkage scale
+//   seating_offset     a thin soft top layer that compresses under a small pressure (springs in
+//                      series), not a pure zero shift
+//   layered_bed        a stiffer layer below H that adds a quadratic term, no exponent knee
+//   depth_gradient     Gibson-type stiffness k (1 + z / z_g): the exponent rises and saturates, not
+//                      linear in ln z
+//   plate_size_effect  Reece's law p = (c k'c + gamma b k'phi) (z / b)^n with a cohesive part, so the
+//                      size exponent changes with b
+//   unload_reload      curved unload branches p = p_u ((z - z_p) / (z_u - z_p))^m, m in [1.5, 2.5]
+//   outliers           (same as `model`)
+enum class Form { model, other };
+const char* form_name(Form f);
+
 struct SynthOptions {
   Plant plant = Plant::none;
+  Form form = Form::model;
   std::vector<double> diameters_m = {0.04, 0.08, 0.16};  // three sizes, ratio 4
   int trials_per_plate = 6;
   double z_max_m = 0.04;       // loading to this recorded sinkage
@@ -44,6 +61,8 @@ struct Synth {
   // range, Reece size exponent, k0 (N/m^3) and Au (N/m^4), spike fraction.
   double offset_m = 0, interface_m = 0, exponent_change = 0, size_exponent = 0, k0 = 0, au = 0,
          spike_fraction = 0;
+  Form form = Form::model;
+  std::vector<double> unload_at_m;  // recorded sinkages at which the unload excursions start
   std::vector<fitting::diagnose::Trial> trials;
   std::vector<TrialTruth> truth;
   // Population (no trial scatter) virgin curve of a plate: p(z, diameter).

@@ -51,6 +51,18 @@ fs::path temp_file(const std::string& name) {
   return dir / name;
 }
 
+// The verdict column ("DETECTED", "not detected", "not evaluable") of the text line that starts
+// with the effect's id; empty when no line does.
+std::string text_verdict(const std::string& text, const std::string& id) {
+  std::istringstream in(text);
+  std::string line;
+  const std::regex re("^" + id + " +(DETECTED|not detected|not evaluable)( |$)");
+  std::smatch m;
+  while (std::getline(in, line))
+    if (std::regex_search(line, m, re)) return m[1];
+  return "";
+}
+
 // The JSON object of one effect (from its "id" to the next effect).
 std::string effect_block(const std::string& json, const std::string& id) {
   const auto at = json.find("{\"id\": \"" + id + "\"");
@@ -99,7 +111,11 @@ TEST(DiagnoseCli, ReportAndTextForTwoFiles) {
   write_csv(b, fb.string());
   const CmdResult r = run(fa.string() + " " + fb.string() + " --report " + md.string());
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("layered_bed"), std::string::npos);
+  // The text lists every effect, detected or not: read the verdict on each effect's own line.
+  EXPECT_EQ(text_verdict(r.out, "layered_bed"), "DETECTED") << r.out;
+  for (const char* other : {"seating_offset", "depth_gradient", "outliers"})
+    EXPECT_EQ(text_verdict(r.out, other), "not detected") << other << "\n" << r.out;
+  EXPECT_EQ(text_verdict(r.out, "unload_reload"), "not evaluable") << r.out;  // no cycles in the data
   std::ifstream in(md);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -115,8 +131,8 @@ TEST(DiagnoseCli, MalformedFileGivesOneLineWithItsLine) {
   }
   const CmdResult r = run(csv.string());
   EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.err.find("bad.csv"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("3"), std::string::npos) << r.err;
+  // file:line: the bad value is on line 3 (the temporary path may hold any digit)
+  EXPECT_NE(r.err.find(csv.string() + ":3: field 'sinkage_mm'"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 

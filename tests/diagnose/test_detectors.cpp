@@ -4,11 +4,13 @@
 // magnitude are used afterwards, to score (docs/diagnosis.md, "Tests").
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
 
+#include "../common/binomial.hpp"
 #include "synth.hpp"
 
 namespace soilsweep::diagnose_test {
@@ -98,21 +100,47 @@ Errors unload_errors(const Synth& s, const dg::Diagnosis& d) {
 struct Tally {
   int runs = 0, right = 0, others = 0, recovered = 0, gained = 0;
   std::map<std::string, int> false_ids;
+  std::vector<double> rel_errors;  // parameter error per detected data set (see `planted`)
 };
 
-void report(const char* what, const Tally& t) {
-  std::printf("[diagnose] %-18s seeds %d: detected %d/%d, other effects reported %d/%d, parameter "
+void report(const std::string& what, const Tally& t) {
+  std::printf("[diagnose] %-24s seeds %d: detected %d/%d, other effects reported %d/%d, parameter "
               "recovered %d/%d, error drop >= 50%% %d/%d",
-              what, t.runs, t.right, t.runs, t.others, t.runs, t.recovered, t.runs, t.gained, t.runs);
+              what.c_str(), t.runs, t.right, t.runs, t.others, t.runs, t.recovered, t.runs, t.gained, t.runs);
   for (const auto& [id, c] : t.false_ids) std::printf(" [%s x%d]", id.c_str(), c);
+  if (!t.rel_errors.empty()) {
+    std::vector<double> e = t.rel_errors;
+    std::sort(e.begin(), e.end());
+    std::printf(" parameter error median %.3g max %.3g", e[e.size() / 2], e.back());
+  }
   std::printf("\n");
 }
 
-// Plants `plant` in kSeeds data sets and checks detection, exclusivity, recovery and gain.
-void planted(Plant plant, const std::string& id) {
+// The 200-seed study (diagnose_study, docs/diagnosis.md "Measured rates"): per planted effect and
+// form, in how many of 200 data sets the effect was reported, and in how many another effect was.
+struct Measured {
+  int detected, others;
+};
+Measured measured_rate(Plant p, Form f) {
+  static const std::map<std::pair<Plant, Form>, Measured> table = {
+      {{Plant::seating_offset, Form::model}, {200, 0}},   {{Plant::seating_offset, Form::other}, {200, 0}},
+      {{Plant::layered_bed, Form::model}, {200, 0}},      {{Plant::layered_bed, Form::other}, {200, 0}},
+      {{Plant::depth_gradient, Form::model}, {200, 0}},   {{Plant::depth_gradient, Form::other}, {200, 0}},
+      {{Plant::plate_size_effect, Form::model}, {197, 0}}, {{Plant::plate_size_effect, Form::other}, {200, 0}},
+      {{Plant::unload_reload, Form::model}, {200, 1}},    {{Plant::unload_reload, Form::other}, {200, 0}},
+      {{Plant::outliers, Form::model}, {200, 0}},
+  };
+  return table.at({p, f});
+}
+
+// Plants `plant` in kSeeds data sets. Detection and exclusivity are counted and held to the bounds
+// the 200-seed rates allow (a binomial bound, tests/common/binomial.hpp); the parameter and the
+// gain are checked per data set for the form the detector models.
+void planted(Plant plant, const std::string& id, Form form = Form::model) {
   Tally t;
   SynthOptions o;
   o.plant = plant;
+  o.form = form;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const Synth s = make_synthetic(o, static_cast<std::uint64_t>(seed));
     const dg::Diagnosis d = dg::diagnose_measured(s.trials);  // data only
@@ -124,34 +152,52 @@ void planted(Plant plant, const std::string& id) {
     for (const auto& f : found)
       if (f != id) { others = true; ++t.false_ids[f]; }
     t.others += others;
-    EXPECT_TRUE(right) << id << " missed, seed " << seed << ", soil " << s.soil;
-    EXPECT_FALSE(others) << "seed " << seed << ": another effect reported next to " << id;
-    if (!right) continue;
+    if (!right) {
+      std::printf("[diagnose] %s (%s form) missed, seed %d, soil %s\n", id.c_str(), form_name(form), seed, s.soil.c_str());
+      continue;
+    }
     const dg::Effect& e = d.effect(id);
     bool rec = true;
+    double rel = NAN;
     Errors err;
     switch (plant) {
       case Plant::seating_offset:
-        rec = std::abs(param(e, "offset_mm") - 1e3 * s.offset_m) <= 0.5;
+        // 0.5 mm: two stair steps of the real displacement sensor (0.2-0.3 mm, docs/diagnosis.md
+        // thresholds); a finer recovery cannot be told from its quantisation
+        rel = std::abs(param(e, "offset_mm") - 1e3 * s.offset_m);  // mm
+        rec = rel <= 0.5;
         err = shape_errors(s, d, false);
         break;
       case Plant::layered_bed:
-        rec = std::abs(param(e, "interface_depth_m") / s.interface_m - 1) <= 0.15;
+        // 15 %: 3-4.5 mm at the planted 20-30 mm, under the 10 mm sphere radius the two-layer DEM
+        // extension builds its layers from; the hard two-segment fit of the smooth knee puts the
+        // break 4-10 % shallow (measured), which this must admit
+        rel = std::abs(param(e, "interface_depth_m") / s.interface_m - 1);
+        rec = rel <= 0.15;
         err = shape_errors(s, d, false);
         break;
-      case Plant::depth_gradient: {
-        const double g = s.exponent_change / std::log(o.z_max_m / 0.002);
-        rec = std::abs(param(e, "exponent_gradient_per_ln_depth") / g - 1) <= 0.2;
+      case Plant::depth_gradient:
+        // the model form's gradient per ln z is constant; the Gibson form's is not, its change over
+        // the loaded range is the comparable number
+        rel = form == Form::model
+                  ? std::abs(param(e, "exponent_gradient_per_ln_depth") / (s.exponent_change / std::log(o.z_max_m / 0.002)) - 1)
+                  : std::abs(param(e, "exponent_change_over_range") / s.exponent_change - 1);
+        // 20 %: 0.12-0.2 in exponent change, under the 0.3 that makes a change reportable at all
+        rec = rel <= 0.2;
         err = shape_errors(s, d, false);
         break;
-      }
       case Plant::plate_size_effect:
-        rec = std::abs(param(e, "size_exponent") - s.size_exponent) <= 0.1;
+        // 0.1: half the smallest planted exponent (1 - n >= 0.2 for the n <= 0.8 soils of synth.cpp):
+        // an error of 0.1 moves k by 15 % across the 4:1 plate range
+        rel = std::abs(param(e, "size_exponent") - s.size_exponent);
+        rec = rel <= 0.1;
         err = plate_errors(s, d, o);
         break;
       case Plant::unload_reload:
-        rec = std::abs(param(e, "k0_kN_per_m3") * 1e3 / s.k0 - 1) <= 0.2 &&
-              std::abs(param(e, "Au_kN_per_m4") * 1e3 / s.au - 1) <= 0.2;
+        // 10 %: half the +-20 % over which the generator draws k0 and Au around the KRC row, so
+        // returning the published row instead of the data's values fails (measured: <= 4.5 %)
+        rel = std::max(std::abs(param(e, "k0_kN_per_m3") * 1e3 / s.k0 - 1), std::abs(param(e, "Au_kN_per_m4") * 1e3 / s.au - 1));
+        rec = rel <= 0.1;
         err = unload_errors(s, d);
         break;
       case Plant::outliers: {
@@ -167,13 +213,28 @@ void planted(Plant plant, const std::string& id) {
       }
       case Plant::none: break;
     }
+    if (std::isfinite(rel)) t.rel_errors.push_back(rel);
     t.recovered += rec;
-    EXPECT_TRUE(rec) << id << " parameter off, seed " << seed;
     const bool gain = err.after <= 0.5 * err.before;
     t.gained += gain;
-    EXPECT_TRUE(gain) << id << " seed " << seed << ": error " << err.before << " -> " << err.after;
+    if (form == Form::model) {
+      EXPECT_TRUE(rec) << id << " parameter off, seed " << seed << ": error " << rel;
+      if (!gain) std::printf("[diagnose] %s seed %d: error %.4g -> %.4g (< 50 %% drop)\n", id.c_str(), seed, err.before, err.after);
+    }
   }
-  report(id.c_str(), t);
+  // The extension must halve the error in at least 95 % of data sets (the design target): with 20
+  // seeds a detector that meets it gives fewer than `need_gain` only once in a thousand runs.
+  const int need_gain = test::min_successes(kSeeds, 0.95);
+  if (form == Form::model)
+    EXPECT_GE(t.gained, need_gain) << id << ": error drop >= 50 % in " << t.gained << "/" << kSeeds;
+  report(id + " (" + form_name(form) + ")", t);
+  const Measured m = measured_rate(plant, form);
+  const int need = test::min_successes(kSeeds, test::rate_lower_bound(m.detected, 200));
+  const int allowed = test::max_false_alarms(kSeeds, test::rate_upper_bound(m.others, 200));
+  EXPECT_GE(t.right, need) << id << " (" << form_name(form) << "): detected " << t.right << "/" << kSeeds
+                           << "; the 200-seed rate " << m.detected << "/200 gives >= " << need;
+  EXPECT_LE(t.others, allowed) << id << " (" << form_name(form) << "): another effect in " << t.others << "/"
+                               << kSeeds << "; the 200-seed rate " << m.others << "/200 gives <= " << allowed;
 }
 
 TEST(DiagnosePlanted, SeatingOffset) { planted(Plant::seating_offset, "seating_offset"); }
@@ -183,29 +244,36 @@ TEST(DiagnosePlanted, PlateSizeEffect) { planted(Plant::plate_size_effect, "plat
 TEST(DiagnosePlanted, UnloadReload) { planted(Plant::unload_reload, "unload_reload"); }
 TEST(DiagnosePlanted, SpikesAreOutliersOnly) { planted(Plant::outliers, "outliers"); }
 
-// Clean control: noise and trial scatter only. Nothing but `outliers` may be reported; the
-// false-positive rate per effect is printed.
-TEST(DiagnoseControl, NoiseAndScatterOnly) {
+// The same effects in forms the detectors do not fit (synth.hpp, Form::other).
+TEST(DiagnoseOtherForm, SeatingAsASoftTopLayer) { planted(Plant::seating_offset, "seating_offset", Form::other); }
+TEST(DiagnoseOtherForm, LayerAsAQuadraticStiffening) { planted(Plant::layered_bed, "layered_bed", Form::other); }
+TEST(DiagnoseOtherForm, GibsonDepthGradient) { planted(Plant::depth_gradient, "depth_gradient", Form::other); }
+TEST(DiagnoseOtherForm, ReeceWithCohesion) { planted(Plant::plate_size_effect, "plate_size_effect", Form::other); }
+TEST(DiagnoseOtherForm, CurvedUnloadBranches) { planted(Plant::unload_reload, "unload_reload", Form::other); }
+
+// Clean controls: noise and trial scatter only, in the sinkage scale (model) or in k (other form).
+// docs/diagnosis.md: they report nothing, `outliers` included.
+void clean(Form form) {
   Tally t;
   SynthOptions o;
+  o.form = form;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const Synth s = make_synthetic(o, static_cast<std::uint64_t>(1000 + seed));
     const dg::Diagnosis d = dg::diagnose_measured(s.trials);
     ++t.runs;
-    bool any = false;
-    for (const auto& f : detected(d)) {
+    const auto found = detected(d);
+    for (const auto& f : found) {
       ++t.false_ids[f];
-      if (f != "outliers") {
-        any = true;
-        ADD_FAILURE() << "clean control seed " << seed << " reported " << f;
-      }
+      ADD_FAILURE() << "clean control (" << form_name(form) << ") seed " << seed << " reported " << f;
     }
-    t.others += any;
+    t.others += !found.empty();
     EXPECT_FALSE(d.effect("particle_scale").evaluable);
     EXPECT_FALSE(d.effect("container_effect").evaluable);
   }
-  report("clean control", t);
+  report(std::string("clean control (") + form_name(form) + ")", t);
 }
+TEST(DiagnoseControl, NoiseAndScatterOnly) { clean(Form::model); }
+TEST(DiagnoseControl, NoiseAndScatterInKOnly) { clean(Form::other); }
 
 TEST(DiagnoseControl, NotEvaluableWithoutSimulations) {
   SynthOptions o;

@@ -294,11 +294,17 @@ TEST(SizeCliPlates, UnloadReloadRunsTheMeasuredCyclesThroughTheDem) {
   const auto spec = stored_spec(x.db, row, &spec_text);
   ASSERT_TRUE(spec.has_value()) << row;
   const v1::SimSpec& sp = *spec;
+  // The cycles are the measured ones: the planted unload starts (30 / 55 / 80 % of 40 mm, as
+  // recorded), in order, those inside the simulated stroke. 0.4 mm: one sinkage step of the
+  // generator (40 mm / 120 points = 0.33 mm) plus 3 sd of its sensor noise (0.03 mm); the depths
+  // are cluster means over 18 trials, so a wrong cycle (next one 10 mm away) cannot pass.
+  const Synth planted = make_synthetic(SynthOptions{Plant::unload_reload}, 4);
+  ASSERT_EQ(planted.unload_at_m.size(), 3u);
   ASSERT_GE(sp.bevameter().unload_at_sinkage_m_size(), 2) << spec_text;
-  for (const double z : sp.bevameter().unload_at_sinkage_m()) {
-    EXPECT_GT(z, 0.0) << spec_text;
-    EXPECT_LT(z, 0.04) << spec_text;
-  }
+  ASSERT_LE(sp.bevameter().unload_at_sinkage_m_size(), 3) << spec_text;
+  for (int i = 0; i < sp.bevameter().unload_at_sinkage_m_size(); ++i)
+    EXPECT_NEAR(sp.bevameter().unload_at_sinkage_m(i), planted.unload_at_m[static_cast<size_t>(i)], 4e-4)
+        << "cycle " << i << "\n" << spec_text;
   EXPECT_NE(j.find("unload_reload: simulated k0"), std::string::npos) << j;
   std::fprintf(stderr, "[unload] %s\n[unload] %s\n", row.c_str(), j.substr(j.find("\"notes\"")).c_str());
 }

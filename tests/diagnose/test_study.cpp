@@ -22,31 +22,43 @@ int seeds() {
 
 TEST(DiagnoseStudy, RatesOverSeeds) {
   const int N = seeds();
-  std::printf("[study] %d seeds per row; cell = fraction of data sets in which the column's effect was reported\n", N);
-  std::printf("[study] %-18s", "planted");
+  std::printf("[study] %d seeds per row; cell = fraction of data sets in which the column's effect was reported;\n"
+              "[study] 'any other' = data sets with an effect other than the planted one (the counts in "
+              "tests/diagnose/test_detectors.cpp)\n", N);
+  std::printf("[study] %-26s", "planted (form)");
   for (const auto& id : dg::effect_ids()) std::printf(" %9.9s", id.c_str());
-  std::printf("\n");
-  for (Plant p : {Plant::none, Plant::seating_offset, Plant::layered_bed, Plant::depth_gradient,
-                  Plant::plate_size_effect, Plant::unload_reload, Plant::outliers}) {
-    SynthOptions o;
-    o.plant = p;
-    std::map<std::string, int> count;
-    for (int s = 0; s < N; ++s) {
-      const Synth syn = make_synthetic(o, static_cast<std::uint64_t>(100000 + s));
-      for (const auto& e : dg::diagnose_measured(syn.trials).effects) count[e.id] += e.detected;
-    }
-    std::printf("[study] %-18s", plant_name(p));
-    for (const auto& id : dg::effect_ids()) {
-      const double rate = static_cast<double>(count[id]) / N;
-      std::printf(" %9.3f", rate);
-      if (id == plant_name(p)) {
-        EXPECT_GE(rate, 0.95) << id << " detection rate";
-      } else if (!(p == Plant::none && id == "outliers")) {
-        EXPECT_LE(rate, 0.05) << id << " false-positive rate, planted " << plant_name(p);
+  std::printf(" %9s %9s\n", "detected", "any other");
+  for (Form f : {Form::model, Form::other})
+    for (Plant p : {Plant::none, Plant::seating_offset, Plant::layered_bed, Plant::depth_gradient,
+                    Plant::plate_size_effect, Plant::unload_reload, Plant::outliers}) {
+      if (f == Form::other && p == Plant::outliers) continue;  // one form only
+      SynthOptions o;
+      o.plant = p;
+      o.form = f;
+      std::map<std::string, int> count;
+      int right = 0, others = 0;
+      for (int s = 0; s < N; ++s) {
+        const Synth syn = make_synthetic(o, static_cast<std::uint64_t>(100000 + s));
+        bool other = false;
+        for (const auto& e : dg::diagnose_measured(syn.trials).effects) {
+          count[e.id] += e.detected;
+          if (e.detected && e.id == plant_name(p)) ++right;
+          other |= e.detected && e.id != plant_name(p);
+        }
+        others += other;
       }
+      std::printf("[study] %-26s", (std::string(plant_name(p)) + " (" + form_name(f) + ")").c_str());
+      for (const auto& id : dg::effect_ids()) {
+        const double rate = static_cast<double>(count[id]) / N;
+        std::printf(" %9.3f", rate);
+        if (id == plant_name(p)) {
+          EXPECT_GE(rate, 0.95) << id << " detection rate, " << form_name(f) << " form";
+        } else {
+          EXPECT_LE(rate, 0.05) << id << " false-positive rate, planted " << plant_name(p) << ", " << form_name(f) << " form";
+        }
+      }
+      std::printf(" %5d/%-3d %5d/%-3d\n", right, N, others, N);
     }
-    std::printf("\n");
-  }
 }
 
 // The database-side size detectors: detection rate (planted change of 0.4-0.8 in ln p between the

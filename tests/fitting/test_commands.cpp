@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -122,14 +123,59 @@ TEST_F(FitCommands, FitBekkerSaysIllPosedOnCloseMeasuredPlates) {
 }
 
 TEST_F(FitCommands, FitOtherLawsAndComparison) {
-  for (const char* law : {"offset", "two-segment", "compare"}) {
+  // `compare` ranks the laws by the AIC each law's own fit reports, per plate (same numbers, as
+  // printed to 10 digits), names the smallest as best and gives Akaike weights that sum to 1.
+  std::map<std::string, std::vector<double>> aic_of;
+  for (const char* law : {"offset", "two-segment", "bernstein"}) {
     const Proc r = run("fit " + data("lsmk.csv") + " --law " + law + " --json");
-    EXPECT_EQ(r.rc, 0) << law << ": " << r.err;
-    EXPECT_NE(r.out.find("\"aic"), std::string::npos) << law;
+    ASSERT_EQ(r.rc, 0) << law << ": " << r.err;
+    aic_of[law] = numbers_of(r.out, "aic");
+    ASSERT_EQ(aic_of[law].size(), 2u) << law << ": one AIC per plate\n" << r.out;
   }
+  const Proc cmp = run("fit " + data("lsmk.csv") + " --law compare --json");
+  ASSERT_EQ(cmp.rc, 0) << cmp.err;
+  const std::regex model_re("\"model\": \"([a-z-]+)\", \"aic\": (-?[0-9.eE+-]+)");
+  const std::regex best_re("\"best_aic\": \"([a-z-]+)\"");
+  std::map<std::string, int> seen;
+  std::vector<std::string> best;
+  for (auto it = std::sregex_iterator(cmp.out.begin(), cmp.out.end(), best_re); it != std::sregex_iterator(); ++it)
+    best.push_back((*it)[1]);
+  ASSERT_EQ(best.size(), 2u) << cmp.out;
+  std::vector<double> min_aic(2, 1e300);
+  std::vector<std::string> argmin(2);
+  for (auto it = std::sregex_iterator(cmp.out.begin(), cmp.out.end(), model_re); it != std::sregex_iterator(); ++it) {
+    const std::string law = (*it)[1];
+    const int plate = seen[law]++;
+    ASSERT_LT(plate, 2) << law;
+    ASSERT_TRUE(aic_of.count(law)) << law;
+    EXPECT_NEAR(std::stod((*it)[2]), aic_of[law][static_cast<size_t>(plate)], 1e-9 * std::abs(aic_of[law][static_cast<size_t>(plate)]))
+        << law << " plate " << plate;
+    if (std::stod((*it)[2]) < min_aic[static_cast<size_t>(plate)]) {
+      min_aic[static_cast<size_t>(plate)] = std::stod((*it)[2]);
+      argmin[static_cast<size_t>(plate)] = law;
+    }
+  }
+  EXPECT_EQ(seen.size(), 3u) << cmp.out;
+  EXPECT_EQ(best, argmin) << cmp.out;
+  const auto w = numbers_of(cmp.out, "aic_weight");
+  ASSERT_EQ(w.size(), 6u);
+  EXPECT_NEAR(w[0] + w[1] + w[2], 1.0, 1e-8);  // 10 printed digits per weight
+  EXPECT_NEAR(w[3] + w[4] + w[5], 1.0, 1e-8);
+  // Reece pools both plates (its point count is theirs together) and each estimate lies in its interval.
   const Proc rc = run("fit " + data("lsmk.csv") + " --law reece --c-kpa 1 --gamma-kn-m3 15 --json");
-  EXPECT_EQ(rc.rc, 0) << rc.err;
-  EXPECT_NE(rc.out.find("kphi_prime_ci95"), std::string::npos);
+  ASSERT_EQ(rc.rc, 0) << rc.err;
+  const auto pts = numbers_of(run("fit " + data("lsmk.csv") + " --law bernstein --json").out, "points");
+  ASSERT_EQ(pts.size(), 2u);
+  ASSERT_EQ(numbers_of(rc.out, "points").size(), 1u) << rc.out;
+  EXPECT_EQ(numbers_of(rc.out, "points")[0], pts[0] + pts[1]) << rc.out;
+  for (const char* key : {"kc_prime", "kphi_prime", "n"}) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(rc.out, m, std::regex(std::string("\"") + key + "\": (-?[0-9.eE+-]+), \"" + key +
+                                                        "_ci95\": \\[(-?[0-9.eE+-]+), (-?[0-9.eE+-]+)\\]")))
+        << key << " in " << rc.out;
+    EXPECT_LE(std::stod(m[2]), std::stod(m[1])) << key;
+    EXPECT_GE(std::stod(m[3]), std::stod(m[1])) << key;
+  }
   const Proc missing = run("fit " + data("lsmk.csv") + " --law reece");
   EXPECT_NE(missing.rc, 0);
   EXPECT_NE(missing.err.find("--c-kpa"), std::string::npos);

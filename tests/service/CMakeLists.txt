@@ -9,7 +9,7 @@ add_executable(test_service_units
 target_link_libraries(test_service_units PRIVATE soilsweep_scheduler soilsweep_worker soilsweep_db soilsweep_spec
                       soilsweep_flags GTest::gtest_main SQLite::SQLite3 spdlog::spdlog)
 target_compile_definitions(test_service_units PRIVATE ${SOILSWEEP_TEST_DEFS})
-gtest_discover_tests(test_service_units DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service)
+gtest_discover_tests(test_service_units DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service ${SOILSWEEP_TIMING_LOCK})
 
 add_executable(test_service_processes
   test_service.cpp
@@ -19,4 +19,5 @@ target_link_libraries(test_service_processes PRIVATE soilsweep_scheduler soilswe
                       soilsweep_spec soilsweep_flags GTest::gtest_main spdlog::spdlog)
 target_compile_definitions(test_service_processes PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(test_service_processes soilsweep)
-gtest_discover_tests(test_service_processes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "service;integration" TIMEOUT 180)
+gtest_discover_tests(test_service_processes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "service;integration" TIMEOUT 180
+                     ${SOILSWEEP_TIMING_LOCK})

@@ -62,6 +62,15 @@ class DaemonTest : public ::testing::Test {
     auto d = db::Database::open(cfg.db_path, {db::OpenMode::ReadOnly});
     return db::jobs_of_sweep(d, "d").at(0);
   }
+  // True once the broker's status lists this worker as draining.
+  bool broker_sees_draining() {
+    v1::ClientRequest req;
+    req.mutable_status();
+    const auto reply = scheduler::call_scheduler(broker->client_endpoint(), req, 2);
+    for (const auto& w : reply.status().workers())
+      if (w.worker_id() == opt.worker_id) return w.draining();
+    return false;
+  }
   void start_worker() {
     worker_thread = std::thread([this] { rc = worker::run_worker(opt, runner, signals); });
   }
@@ -77,7 +86,9 @@ class DaemonTest : public ::testing::Test {
   int rc = -1;
 };
 
-TEST_F(DaemonTest, SigtermHandsTheJobBackAtOnce) {
+// The stop request as the SIGTERM handler delivers it (the counter it increments); the signal itself
+// reaching a busy worker process is Faults.G_SigtermToABusyWorkerProcessHandsItsJobBack.
+TEST_F(DaemonTest, StopRequestHandsTheJobBackAtOnce) {
   start_worker();
   ASSERT_TRUE(wait_until([&] { return runner.started.load(); }, 10));
   ASSERT_TRUE(wait_until([&] { return job().state == db::JobState::Leased; }, 5));
@@ -97,7 +108,9 @@ TEST_F(DaemonTest, DrainFinishesTheJobAndGetsItsResultStored) {
   start_worker();
   ASSERT_TRUE(wait_until([&] { return runner.started.load(); }, 10));
   signals = 1;
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // The state to wait for is "the scheduler knows this worker drains" (its next heartbeat says so),
+  // not a time: only after it may a hand-back have happened.
+  ASSERT_TRUE(wait_until([&] { return broker_sees_draining(); }, 10)) << "the worker never reported draining";
   EXPECT_EQ(job().state, db::JobState::Leased);  // still running: draining does not hand back
   runner.release = true;
   worker_thread.join();

@@ -3,16 +3,22 @@
 //  (a) kill -9 of one of two workers in the middle of a job
 //  (b) kill -9 of the scheduler mid-sweep, restarted on the same database
 //  (c) a worker that sends the same result twice (and one with a stale token)
-//  (d) a peer that sends garbage, an oversized frame and well-formed messages for unknown jobs
+//  (d) a peer that sends garbage and well-formed messages for unknown jobs
+//  (f) a frame one byte above --max-message-bytes (dropped with its connection) and one at it (read)
+//  (g) a real SIGTERM to a worker process in the middle of a DEM job: it hands the job back and exits
 //  (e) a job whose spec blows up the integrator every time
 #include <gtest/gtest.h>
 #include <zmq.hpp>
+#include <zmq_addon.hpp>
 
+#include <cstring>
+#include <functional>
 #include <map>
 #include <set>
 
 #include "cluster.hpp"
 #include "soilsweep/proto/protocol.hpp"
+#include "soilsweep/scheduler/client.hpp"
 #include "soilsweep/worker/dem_job.hpp"
 
 namespace soilsweep::test {
@@ -215,7 +221,6 @@ TEST(Faults, D_GarbageOversizedAndUnknownJobMessagesAreDropped) {
     auto revoke = p.next(5);
     ASSERT_TRUE(revoke) << c.logs();
     EXPECT_TRUE(revoke->has_revoke());
-    p.send_raw(std::string(200000, 'x'));  // above --max-message-bytes: ZeroMQ drops the connection
   }
   {
     zmq::context_t ctx(1);
@@ -238,7 +243,82 @@ TEST(Faults, D_GarbageOversizedAndUnknownJobMessagesAreDropped) {
   EXPECT_NE(log.find("result for unknown job"), std::string::npos) << log;
   EXPECT_NE(log.find("failure for unknown job"), std::string::npos) << log;
   EXPECT_NE(log.find("dropped a client message of 2 frames"), std::string::npos) << log;
-  EXPECT_NE(log.find("closed"), std::string::npos) << log;  // the oversized frame's connection
+  ASSERT_TRUE(c.scheduler->running());
+}
+
+// A hello of exactly `bytes` bytes on the wire from `id` (padded with one bed key).
+std::string hello_of_size(const std::string& id, size_t bytes) {
+  v1::WorkerMessage m;
+  m.set_worker_id(id);
+  m.mutable_hello()->set_slots(0);  // no slots: the scheduler leases nothing to it
+  std::string* key = m.mutable_hello()->add_bed_keys();
+  for (size_t len = bytes; len > 0; --len) {  // the length prefix grows with the key: search down
+    key->assign(len, 'k');
+    if (protocol::encode(m).size() == bytes) return protocol::encode(m);
+  }
+  ADD_FAILURE() << "no hello of " << bytes << " bytes";
+  return {};
+}
+
+// True once the socket's monitor reports that the scheduler closed the connection (within timeout_s).
+bool disconnected_within(zmq::context_t& ctx, zmq::socket_t& sock, const std::string& name, double timeout_s,
+                         const std::function<void()>& send) {
+  const std::string ep = "inproc://monitor-" + name;
+  zmq_socket_monitor(sock.handle(), ep.c_str(), ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED);
+  zmq::socket_t mon(ctx, zmq::socket_type::pair);
+  mon.set(zmq::sockopt::linger, 0);
+  mon.connect(ep);
+  bool connected = false, gone = false;
+  const double until = mono_s() + timeout_s;
+  while (mono_s() < until && !gone) {
+    zmq::pollitem_t it{mon.handle(), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&it, 1, std::chrono::milliseconds(50));
+    if (!(it.revents & ZMQ_POLLIN)) continue;
+    std::vector<zmq::message_t> ev;
+    (void)zmq::recv_multipart(mon, std::back_inserter(ev));
+    std::uint16_t event = 0;
+    std::memcpy(&event, ev.at(0).data(), sizeof event);
+    if (event == ZMQ_EVENT_CONNECTED && !connected) {
+      connected = true;
+      send();  // only once connected: a frame queued before would be sent on connect all the same
+    }
+    gone |= event == ZMQ_EVENT_DISCONNECTED;
+  }
+  zmq_socket_monitor(sock.handle(), nullptr, 0);
+  return gone;
+}
+
+// --max-message-bytes is ZMQ_MAXMSGSIZE on the worker socket: a frame one byte above the limit makes
+// ZeroMQ close that connection before the scheduler reads it (the hello is never seen), while a
+// hello of exactly the limit is read and its worker joins. The same hello one byte shorter than the
+// big one, so the only difference between the two peers is the size.
+TEST(Faults, F_AFrameAboveTheLimitIsDroppedWithItsConnectionAndOneAtTheLimitIsRead) {
+  constexpr size_t kLimit = 65536;
+  Cluster c("fault-f");
+  c.start_scheduler({"--max-message-bytes", std::to_string(kLimit)});
+  // bound once it logs its endpoints (the peers below do not retry a refused connect for 60 s)
+  ASSERT_TRUE(wait_until([&] { return read_file(c.dir / "scheduler0.err").find("workers on") != std::string::npos; }, 30))
+      << c.logs();
+  const std::string at_limit = hello_of_size("at-limit", kLimit), above = hello_of_size("above-limt", kLimit + 1);
+  ASSERT_EQ(at_limit.size(), kLimit);
+  ASSERT_EQ(above.size(), kLimit + 1);
+  zmq::context_t ctx(1);
+  zmq::socket_t big(ctx, zmq::socket_type::dealer), ok(ctx, zmq::socket_type::dealer);
+  for (auto* s : {&big, &ok}) {
+    s->set(zmq::sockopt::linger, 0);
+    s->set(zmq::sockopt::reconnect_ivl, 60000);  // no reconnect: one connection per peer
+  }
+  big.connect(c.worker_ep());
+  ok.connect(c.worker_ep());
+  EXPECT_TRUE(disconnected_within(ctx, big, "big", 10, [&] { big.send(zmq::buffer(above)); }))
+      << "a frame of " << kLimit + 1 << " bytes did not close its connection\n" << c.logs();
+  EXPECT_FALSE(disconnected_within(ctx, ok, "ok", 2, [&] { ok.send(zmq::buffer(at_limit)); }))
+      << "a frame of exactly " << kLimit << " bytes closed its connection\n" << c.logs();
+  const auto log_has = [&](const std::string& s) { return read_file(c.dir / "scheduler0.err").find(s) != std::string::npos; };
+  EXPECT_TRUE(wait_until([&] { return log_has("worker at-limit"); }, 10)) << c.logs();
+  const std::string log = read_file(c.dir / "scheduler0.err");
+  EXPECT_EQ(log.find("above-limt"), std::string::npos) << "the oversized hello was read\n" << log;
+  EXPECT_EQ(log.find("exceeds the limit"), std::string::npos) << "dropped by the decoder, not by ZeroMQ\n" << log;
   ASSERT_TRUE(c.scheduler->running());
 }
 
@@ -264,6 +344,52 @@ TEST(Faults, E_AJobThatAlwaysFailsEndsFailedAndTheSweepCompletes) {
   }
   EXPECT_EQ(done, 1);
   EXPECT_EQ(c.results("e").size(), 1u);
+}
+
+// Steps the scheduler has heard for `job` from `worker` (its heartbeat's progress), 0 if none.
+std::int64_t steps_reported(const Cluster& c, const std::string& worker, const std::string& job) {
+  v1::ClientRequest req;
+  req.mutable_status();
+  const auto reply = scheduler::call_scheduler(c.client_ep(), req, 2);
+  for (const auto& w : reply.status().workers())
+    if (w.worker_id() == worker)
+      for (const auto& p : w.progress())
+        if (p.job_key() == job) return p.steps();
+  return 0;
+}
+
+TEST(Faults, G_SigtermToABusyWorkerProcessHandsItsJobBack) {
+  Cluster c("fault-g");
+  c.start_scheduler();
+  c.start_worker("busy");
+  ASSERT_EQ(c.submit(c.write_sweep("g", "axes { path: \"material.static_friction\" values: [\"0.45\"] }")).status, 0)
+      << c.logs();
+  std::string job;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        for (const auto& j : c.jobs("g"))
+          if (j.state == db::JobState::Leased && j.worker_id == "busy") job = j.job_key;
+        return !job.empty() && steps_reported(c, "busy", job) > 0;  // the DEM is stepping
+      },
+      60))
+      << c.logs();
+  const double t0 = mono_s();
+  c.workers["busy"]->kill(SIGTERM);
+  const int status = c.workers["busy"]->wait(20);
+  EXPECT_EQ(status, 0) << c.logs();  // -1: still running; 128 + n: died of signal n
+  EXPECT_LT(mono_s() - t0, 10.0) << "the job is polled for cancellation between steps";
+  ASSERT_TRUE(wait_until([&] { return c.jobs("g").at(0).state == db::JobState::Queued; }, 10)) << c.logs();
+  const auto j = c.jobs("g").at(0);
+  EXPECT_EQ(j.attempts, 0) << "a hand-back is not an attempt";
+  EXPECT_NE(j.last_error.find("handed back"), std::string::npos) << j.last_error;
+  EXPECT_TRUE(c.results("g").empty());
+  EXPECT_NE(c.workers["busy"]->err().find("SIGTERM"), std::string::npos) << c.logs();
+  EXPECT_NE(read_file(c.dir / "scheduler0.err").find("busy handed back " + job), std::string::npos) << c.logs();
+  c.start_worker("after");
+  ASSERT_TRUE(c.wait_sweep_finished("g", 120)) << c.logs();
+  c.expect_all_done_once("g", 1);
+  EXPECT_EQ(c.jobs("g").at(0).worker_id, "after");
+  EXPECT_EQ(c.jobs("g").at(0).attempts, 1);
 }
 
 }  // namespace

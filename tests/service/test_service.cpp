@@ -47,6 +47,7 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
   std::vector<std::string> seen;
   std::string problems;
   int runs = 0;
+  int mid_sweep_runs = 0;  // queries that saw some but not all of the 8 rows: the sweep was writing
   size_t max_rows = 0;
   std::thread reader([&] {
     while (!finished.load()) {
@@ -56,6 +57,7 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
       const auto ls = lines(r.out);
       if (ls.size() < max_rows) problems += "row count went down\n";
       max_rows = std::max(max_rows, ls.size());
+      if (!ls.empty() && ls.size() < 8) ++mid_sweep_runs;
       seen.insert(seen.end(), ls.begin(), ls.end());
     }
   });
@@ -65,6 +67,9 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
   ASSERT_TRUE(done) << c.logs();
   c.expect_all_done_once("tiny", 8);
   EXPECT_GE(runs, 3);
+  // Without a query between the first and the last stored row, the row comparison below would only
+  // compare the finished database with itself.
+  EXPECT_GE(mid_sweep_runs, 1) << runs << " queries, none saw a partly written sweep";
   EXPECT_EQ(problems, "");
 
   const auto final_q = run_soilsweep({"query", "--db", c.db_path, "--json"}, c.dir.path().string());

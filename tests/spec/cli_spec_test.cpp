@@ -1,6 +1,8 @@
 // The CLI's spec commands as a user runs them: exit codes and one-line errors naming the field.
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/expand.hpp"
 #include "test_util.hpp"
@@ -21,8 +23,10 @@ TEST(Cli, VersionAndHelpListCommands) {
   EXPECT_EQ(test::run(kBin + " --version", &out), 0);
   EXPECT_NE(out.find("soilsweep " SOILSWEEP_VERSION), std::string::npos) << out;
   EXPECT_EQ(test::run(kBin + " --help", &out), 0);
-  EXPECT_NE(out.find("spec"), std::string::npos);
-  EXPECT_NE(out.find("sweep"), std::string::npos);
+  // CLI11 lists each subcommand on its own line, indented, name first ("soilsweep" in the first
+  // line must not count as "sweep").
+  for (const char* sub : {"spec", "sweep", "run", "verify", "scheduler", "worker", "query", "diagnose"})
+    EXPECT_TRUE(std::regex_search(out, std::regex(std::string("\n +") + sub + " "))) << sub << " not listed\n" << out;
 }
 
 TEST(Cli, SweepExpandPaperReports288) {
