@@ -123,11 +123,11 @@ struct Measured {
 };
 Measured measured_rate(Plant p, Form f) {
   static const std::map<std::pair<Plant, Form>, Measured> table = {
-      {{Plant::seating_offset, Form::model}, {200, 0}},   {{Plant::seating_offset, Form::other}, {200, 0}},
-      {{Plant::layered_bed, Form::model}, {200, 0}},      {{Plant::layered_bed, Form::other}, {200, 0}},
-      {{Plant::depth_gradient, Form::model}, {200, 0}},   {{Plant::depth_gradient, Form::other}, {200, 0}},
-      {{Plant::plate_size_effect, Form::model}, {197, 0}}, {{Plant::plate_size_effect, Form::other}, {200, 0}},
-      {{Plant::unload_reload, Form::model}, {200, 1}},    {{Plant::unload_reload, Form::other}, {200, 0}},
+      {{Plant::seating_offset, Form::model}, {200, 0}},    {{Plant::seating_offset, Form::other}, {200, 0}},
+      {{Plant::layered_bed, Form::model}, {200, 0}},       {{Plant::layered_bed, Form::other}, {200, 0}},
+      {{Plant::depth_gradient, Form::model}, {200, 0}},    {{Plant::depth_gradient, Form::other}, {194, 0}},
+      {{Plant::plate_size_effect, Form::model}, {200, 0}}, {{Plant::plate_size_effect, Form::other}, {200, 0}},
+      {{Plant::unload_reload, Form::model}, {200, 0}},     {{Plant::unload_reload, Form::other}, {200, 5}},
       {{Plant::outliers, Form::model}, {200, 0}},
   };
   return table.at({p, f});

@@ -261,13 +261,15 @@ std::string hello_of_size(const std::string& id, size_t bytes) {
 }
 
 // True once the socket's monitor reports that the scheduler closed the connection (within timeout_s).
-bool disconnected_within(zmq::context_t& ctx, zmq::socket_t& sock, const std::string& name, double timeout_s,
-                         const std::function<void()>& send) {
+// Connects `sock` to `endpoint` under a monitor, sends once connected, and watches for the close.
+bool disconnected_within(zmq::context_t& ctx, zmq::socket_t& sock, const std::string& endpoint, const std::string& name,
+                         double timeout_s, const std::function<void()>& send) {
   const std::string ep = "inproc://monitor-" + name;
   zmq_socket_monitor(sock.handle(), ep.c_str(), ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED);
   zmq::socket_t mon(ctx, zmq::socket_type::pair);
   mon.set(zmq::sockopt::linger, 0);
   mon.connect(ep);
+  sock.connect(endpoint);  // after the monitor: its CONNECTED event is not missed
   bool connected = false, gone = false;
   const double until = mono_s() + timeout_s;
   while (mono_s() < until && !gone) {
@@ -290,8 +292,8 @@ bool disconnected_within(zmq::context_t& ctx, zmq::socket_t& sock, const std::st
 
 // --max-message-bytes is ZMQ_MAXMSGSIZE on the worker socket: a frame one byte above the limit makes
 // ZeroMQ close that connection before the scheduler reads it (the hello is never seen), while a
-// hello of exactly the limit is read and its worker joins. The same hello one byte shorter than the
-// big one, so the only difference between the two peers is the size.
+// hello of exactly the limit is read and its worker joins. The two hellos differ only in size (and
+// the worker id), so the size is what drops the first.
 TEST(Faults, F_AFrameAboveTheLimitIsDroppedWithItsConnectionAndOneAtTheLimitIsRead) {
   constexpr size_t kLimit = 65536;
   Cluster c("fault-f");
@@ -308,11 +310,9 @@ TEST(Faults, F_AFrameAboveTheLimitIsDroppedWithItsConnectionAndOneAtTheLimitIsRe
     s->set(zmq::sockopt::linger, 0);
     s->set(zmq::sockopt::reconnect_ivl, 60000);  // no reconnect: one connection per peer
   }
-  big.connect(c.worker_ep());
-  ok.connect(c.worker_ep());
-  EXPECT_TRUE(disconnected_within(ctx, big, "big", 10, [&] { big.send(zmq::buffer(above)); }))
+  EXPECT_TRUE(disconnected_within(ctx, big, c.worker_ep(), "big", 10, [&] { big.send(zmq::buffer(above)); }))
       << "a frame of " << kLimit + 1 << " bytes did not close its connection\n" << c.logs();
-  EXPECT_FALSE(disconnected_within(ctx, ok, "ok", 2, [&] { ok.send(zmq::buffer(at_limit)); }))
+  EXPECT_FALSE(disconnected_within(ctx, ok, c.worker_ep(), "ok", 2, [&] { ok.send(zmq::buffer(at_limit)); }))
       << "a frame of exactly " << kLimit << " bytes closed its connection\n" << c.logs();
   const auto log_has = [&](const std::string& s) { return read_file(c.dir / "scheduler0.err").find(s) != std::string::npos; };
   EXPECT_TRUE(wait_until([&] { return log_has("worker at-limit"); }, 10)) << c.logs();
@@ -381,9 +381,8 @@ TEST(Faults, G_SigtermToABusyWorkerProcessHandsItsJobBack) {
   ASSERT_TRUE(wait_until([&] { return c.jobs("g").at(0).state == db::JobState::Queued; }, 10)) << c.logs();
   const auto j = c.jobs("g").at(0);
   EXPECT_EQ(j.attempts, 0) << "a hand-back is not an attempt";
-  EXPECT_NE(j.last_error.find("handed back"), std::string::npos) << j.last_error;
   EXPECT_TRUE(c.results("g").empty());
-  EXPECT_NE(c.workers["busy"]->err().find("SIGTERM"), std::string::npos) << c.logs();
+  EXPECT_NE(j.last_error.find("handed back by busy: worker stopping (SIGTERM)"), std::string::npos) << j.last_error;
   EXPECT_NE(read_file(c.dir / "scheduler0.err").find("busy handed back " + job), std::string::npos) << c.logs();
   c.start_worker("after");
   ASSERT_TRUE(c.wait_sweep_finished("g", 120)) << c.logs();
