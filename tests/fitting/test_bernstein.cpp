@@ -64,7 +64,12 @@ TEST(Bernstein, NoisyRoundTripOfEveryPublishedSoil) {
 }
 
 // For every published soil and both plates, 200 noisy seeds each; the pooled coverage of the
-// 95% interval of n must be in 93-97% (pooled over ~12800 fits, so +-0.4% is 2 sd).
+// 95% interval of n must be 95 % within the binomial bound of 12,800 fits: 3.3 sd =
+// 3.3 sqrt(0.95 x 0.05 / 12800) = 0.63 % (two-sided P = 0.001). No allowance for the interval's
+// own approximation error (a t interval, exact only for a linear model): measured, it is below
+// the sampling error (coverage 0.9502 absolute, 0.9496 relative noise). The draws are the
+// fixed-algorithm normals of tests/common/draws.hpp, the same under every standard library.
+constexpr double kCoverageBound = 0.0063;
 double coverage_of_n(test::Noise noise, ErrorModel errors) {
   // Independent noise for every soil, plate and seed (shared seeds would make the
   // multiplicative-noise fits of all soils identical in n error).
@@ -88,15 +93,11 @@ double coverage_of_n(test::Noise noise, ErrorModel errors) {
 }
 
 TEST(Bernstein, IntervalOfNCovers95PercentOver200SeedsAbsoluteNoise) {
-  const double cov = coverage_of_n(test::Noise::absolute, ErrorModel::absolute);
-  EXPECT_GE(cov, 0.93);
-  EXPECT_LE(cov, 0.97);
+  EXPECT_NEAR(coverage_of_n(test::Noise::absolute, ErrorModel::absolute), 0.95, kCoverageBound);
 }
 
 TEST(Bernstein, IntervalOfNCovers95PercentOver200SeedsRelativeNoise) {
-  const double cov = coverage_of_n(test::Noise::relative, ErrorModel::relative);
-  EXPECT_GE(cov, 0.93);
-  EXPECT_LE(cov, 0.97);
+  EXPECT_NEAR(coverage_of_n(test::Noise::relative, ErrorModel::relative), 0.95, kCoverageBound);
 }
 
 TEST(Bernstein, DepthWindowAndTooFewPoints) {
