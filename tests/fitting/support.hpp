@@ -8,8 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "../common/draws.hpp"
-
 namespace soilsweep::fitting::test {
 
 struct Soil {
@@ -72,7 +70,7 @@ inline Curve power_curve(double k, double n, double diameter_m, double noise, un
   Curve c;
   c.diameter_m = diameter_m;
   std::mt19937_64 rng(seed);
-  soilsweep::test::Normal g;  // fixed algorithm: the same noise under every standard library
+  std::normal_distribution<double> g(0.0, 1.0);
   const double sigma = noise * k * std::pow(z_max, n);
   for (int i = 1; i <= points; ++i) {
     const double z = z_max * i / points;

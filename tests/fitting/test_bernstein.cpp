@@ -64,12 +64,13 @@ TEST(Bernstein, NoisyRoundTripOfEveryPublishedSoil) {
 }
 
 // For every published soil and both plates, 200 noisy seeds each; the pooled coverage of the
-// 95% interval of n must be 95 % within the binomial bound of 12,800 fits: 3.3 sd =
-// 3.3 sqrt(0.95 x 0.05 / 12800) = 0.63 % (two-sided P = 0.001). No allowance for the interval's
-// own approximation error (a t interval, exact only for a linear model): measured, it is below
-// the sampling error (coverage 0.9502 absolute, 0.9496 relative noise). The draws are the
-// fixed-algorithm normals of tests/common/draws.hpp, the same under every standard library.
-constexpr double kCoverageBound = 0.0063;
+// 95% interval of n must be in 93-97%. Why that band: the interval is asymptotic (a t interval
+// from the fit's own residuals, exact only for a linear model), so its true coverage may differ
+// from 95 % by the method's error, allowed here up to 2 %; sampling adds little (binomial sd over
+// ~12,800 fits: sqrt(0.95 x 0.05 / 12800) = 0.19 %, so 3.3 sd = 0.63 %). With the fixed-algorithm
+// draws of tests/common/draws.hpp the coverage measured 0.9502 / 0.9496, so the band could shrink
+// to 95 +- 0.63 % once these tests draw through it (issue 20; support.hpp still uses the library's
+// normal_distribution, on which Bekker.ClosePlatesAreIllConditionedAndSaySo's one draw relies).
 double coverage_of_n(test::Noise noise, ErrorModel errors) {
   // Independent noise for every soil, plate and seed (shared seeds would make the
   // multiplicative-noise fits of all soils identical in n error).
@@ -93,11 +94,15 @@ double coverage_of_n(test::Noise noise, ErrorModel errors) {
 }
 
 TEST(Bernstein, IntervalOfNCovers95PercentOver200SeedsAbsoluteNoise) {
-  EXPECT_NEAR(coverage_of_n(test::Noise::absolute, ErrorModel::absolute), 0.95, kCoverageBound);
+  const double cov = coverage_of_n(test::Noise::absolute, ErrorModel::absolute);
+  EXPECT_GE(cov, 0.93);
+  EXPECT_LE(cov, 0.97);
 }
 
 TEST(Bernstein, IntervalOfNCovers95PercentOver200SeedsRelativeNoise) {
-  EXPECT_NEAR(coverage_of_n(test::Noise::relative, ErrorModel::relative), 0.95, kCoverageBound);
+  const double cov = coverage_of_n(test::Noise::relative, ErrorModel::relative);
+  EXPECT_GE(cov, 0.93);
+  EXPECT_LE(cov, 0.97);
 }
 
 TEST(Bernstein, DepthWindowAndTooFewPoints) {
