@@ -27,6 +27,7 @@ PACKAGES=(
   libcli11-dev                    # CLI11
   gnuplot-nox                     # soilsweep plot
   python3-yaml                    # manifest checks in the tests
+  systemd                         # systemd-analyze verify of deploy/systemd in the tests
 )
 if [ -n "$with_slurm" ]; then
   PACKAGES+=(slurm-wlm munge iproute2 procps)   # slurmctld/slurmd/srun, its authentication, ss, pgrep

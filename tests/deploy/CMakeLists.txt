@@ -10,7 +10,7 @@ target_link_libraries(deploy_tests PRIVATE soilsweep_flags soilsweep_scheduler s
                       SQLite::SQLite3 GTest::gtest_main)
 target_compile_definitions(deploy_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(deploy_tests soilsweep)
-gtest_discover_tests(deploy_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(deploy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ${SOILSWEEP_TIMING_LOCK})
 
 # Both deploy/slurm forms on a real one-node Slurm started by the test (drain, time limit, cancelled
 # and killed workers, a cancelled host task). Needs root (slurmd); installs slurm-wlm and munge through
