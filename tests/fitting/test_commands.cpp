@@ -140,11 +140,14 @@ TEST_F(FitCommands, FitBekkerSaysIllPosedOnCloseMeasuredPlates) {
 }
 
 TEST_F(FitCommands, FitOtherLawsAndComparison) {
-  // `compare` ranks the laws by the AIC each law's own fit reports, per plate (same numbers, as
-  // printed to 10 digits), names the smallest as best and gives Akaike weights that sum to 1.
+  // `compare` ranks the laws by the AIC each law's own least-squares fit over the plate's points
+  // reports, per plate (same numbers, as printed to 10 digits), names the smallest as best and gives
+  // Akaike weights that sum to 1. Bernstein's default fit combines the trials (issue 19) and is not a
+  // least-squares fit of the points: its pooled fit (`--pool`) is the one compared.
   std::map<std::string, std::vector<double>> aic_of;
   for (const char* law : {"offset", "two-segment", "bernstein"}) {
-    const Proc r = run("fit " + data("lsmk.csv") + " --law " + law + " --json");
+    const std::string pool = std::string(law) == "bernstein" ? " --pool" : "";
+    const Proc r = run("fit " + data("lsmk.csv") + " --law " + law + pool + " --json");
     ASSERT_EQ(r.rc, 0) << law << ": " << r.err;
     aic_of[law] = numbers_of(r.out, "aic");
     ASSERT_EQ(aic_of[law].size(), 2u) << law << ": one AIC per plate\n" << r.out;
