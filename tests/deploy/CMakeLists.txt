@@ -17,4 +17,7 @@ gtest_discover_tests(deploy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ${SOILSWEEP_TI
 # deploy/install-deps.sh --with-slurm when they are missing; exit 77 = skipped (not root).
 add_test(NAME slurm_forms
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:soilsweep> ${PROJECT_SOURCE_DIR})
-set_tests_properties(slurm_forms PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)
+# The heartbeat-timing lock too: beside the DEM end to end (ctest -j2) its "queue empty, both workers
+# busy" window was missed once (it passes alone in 82 s).
+set_tests_properties(slurm_forms PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77
+                     RESOURCE_LOCK "slurm;heartbeat_timing")

@@ -136,14 +136,17 @@ class DemEndToEnd : public ::testing::Test {
       }
       w.measured.push_back(f);
     }
-    // The homogeneous database through the real service: 2 frictions x 2 pull-off forces x 2 plates x
-    // 3 seeds (replicates: diagnose compares replicate means, and runs its extensions with these seeds).
+    // The homogeneous database through the real service: 2 frictions x 2 pull-off forces x 2
+    // pre-compressions (none, the preset's 0.02 m: engine 1.2 beds are at rest, so an uncompressed bed
+    // is a looser soil, not a rebounding one) x 2 plates x 3 seeds (replicates: diagnose compares
+    // replicate means, and runs its extensions with these seeds).
     const std::string sweep = w.dir / "homogeneous.textproto";
     test::write_file(sweep,
                      "name: \"homogeneous-tiny\"\nbase_preset: \"tiny\"\n"
                      "base { bevameter { save_interval_s: 0.0025 duration_s: 0.45 } numerics { rayleigh_fraction: 0.06 } }\n"
                      "axes { path: \"material.static_friction\" values: [\"0.2\", \"0.6\"] }\n"
                      "axes { path: \"material.eepa.pull_off_force_n\" values: [\"0\", \"-60\"] }\n"
+                     "axes { path: \"bed.precompression_m\" values: [\"0\", \"0.02\"] }\n"
                      "axes { path: \"bevameter.diameter_m\" values: [\"0.06\", \"0.08\"] }\n"
                      "seeds: [1, 2, 3]\n");
     w.db = w.dir / "homogeneous.db";
