@@ -5,7 +5,8 @@
 # `soilsweep diagnose shared/data/bevameter-frankiezoo/lsmk.csv --db --extend local` (the report is
 # written to OUT/lsmk-extend.md and OUT/lsmk-extend.json).
 #   [SETTLE=1] bench/study/run-lsmk-study.sh [OUT] [BIN]   (defaults: a temp dir, build/cli/soilsweep)
-# SETTLE=1 sets bed.settle_after_compression (docs/reproduction-findings.md 6) in every soil.
+# SETTLE=1 sets bed.settle_after_compression (docs/reproduction-findings.md 6) in every soil; engine 1.2
+# ignores it (every stage ends at rest), so SETTLE only matters for engine 1.1 binaries.
 # Cost on 2 cores (2026-12-14): the database 79 s (68 of 72 jobs done; the cohesive soil at 0.04 m
 # pre-compression trips the overlap guard), the diagnosis with its extension runs ~70 s.
 set -uo pipefail

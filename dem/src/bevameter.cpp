@@ -141,11 +141,12 @@ struct Runner {
     res.stages.push_back(cur);
   }
 
-  double bed_weight() const {
+  double bed_mass() const {
     double mass = 0;
     for (std::size_t b = 0; b < w.num_bodies(); ++b) mass += w.mass(b);
-    return mass * cfg.gravity_m_s2;
+    return mass;
   }
+  double bed_weight() const { return bed_mass() * cfg.gravity_m_s2; }
   // Advances n steps one at a time, averaging the vertical forces of the bed on the floor and on the
   // side walls (the force balance of the rest criterion).
   void window_forces(std::int64_t n, double& floor_f, double& side_f) {
@@ -281,8 +282,7 @@ struct Runner {
       const StageReport& t = res.stages.back();
       res.base_force_after_settle_n = t.floor_force_n;
       res.side_walls_vertical_force_after_settle_n = t.side_walls_force_n;
-      double mass = 0;
-      for (std::size_t b = 0; b < w.num_bodies(); ++b) mass += w.mass(b);
+      const double mass = bed_mass();
       res.bed_mass_kg = mass;
       spdlog::info("bed {:.3f} kg (weight {:.2f} N): base carries {:.2f} N, side walls {:.2f} N", mass,
                    mass * cfg.gravity_m_s2, res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n);
