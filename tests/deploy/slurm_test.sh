@@ -7,10 +7,10 @@
 #      is queued: the other worker stays for its job (COMPLETED, 8 results)
 #   B  one allocation, SOILSWEEP_KEYS=none: the time limit's warning signal mid-job (the job's exit
 #      says unfinished, or TIMEOUT), resubmitted (COMPLETED, 8 results)
-#   C  job array of 4 tasks: scancel of one worker task (CANCELLED), the host task cancelled while
+#   C  job array of 4 tasks on the 16-job tiny-16.textproto: scancel of one worker task (CANCELLED), the host task cancelled while
 #      workers run (CANCELLED, exit 3): another task takes over the scheduler; kill -9 of the last
 #      worker task's worker process (that task FAILED 137): the new host runs its job once the
-#      lease expires and finishes the sweep (COMPLETED, 8 results)
+#      lease expires and finishes the sweep (COMPLETED, 16 results)
 #   D  a late array task while the run directory's lock is held: it retries, finds the sweep
 #      complete and exits 0 without recomputing anything
 #   E  missing keys: the job fails at once (exit 2) naming the missing file; a job whose submit fails
@@ -98,12 +98,14 @@ wait_end() {  # wait_end JOBID...: every job (array task) is in a final state
 client_keys() {  # client options for the run directory RUN (keys in RUN/keys, or none)
   [ -d "$1/keys" ] && echo "--curve-secret $1/keys/client.key_secret --curve-server-key $1/keys/scheduler.key"
 }
+sweep_of() { case $1 in "$work"/C*) echo tiny-16 ;; *) echo tiny ;; esac; }  # sweep_of RUN: its sweep's name
+jobs_of() { case $1 in "$work"/C*) echo 16 ;; *) echo 8 ;; esac; }         # jobs_of RUN: its sweep's job count
 sched_status() {  # sched_status RUN [--json]: the running scheduler's status (via scheduler.host)
   local ep
   ep=$(awk '$1 == "client" {print $2}' "$1/scheduler.host" 2>/dev/null) || return 1
   [ -n "$ep" ] || return 1
   # shellcheck disable=SC2046
-  "$bin" status tiny --scheduler "$ep" --timeout "$STATUS_S" $(client_keys "$1") "${@:2}" 2>/dev/null
+  "$bin" status "$(sweep_of "$1")" --scheduler "$ep" --timeout "$STATUS_S" $(client_keys "$1") "${@:2}" 2>/dev/null
 }
 done_at_least() { local n; n=$(sched_status "$1" --json | grep -o '"done": [0-9]*' | grep -o '[0-9]*$') && [ "$n" -ge "$2" ]; }
 holds_lease() { sched_status "$1" | grep "^  $2: 1/1 busy" >/dev/null; }  # holds_lease RUN WORKER_ID
@@ -122,10 +124,10 @@ expect_state() {  # expect_state JOBID WHAT PATTERN: the job's "STATE EXIT:SIG" 
   s=$(state_of "$1")
   if [[ $s =~ ^($3)$ ]]; then ok "$2: job $1 $s"; else fail "$2: job $1 ended '$s', expected '$3'"; fi
 }
-expect_results() {  # expect_results RUN WHAT: 8 results, one per job, every job done
-  local r
-  r=$(results "$1")
-  if [ "$r" = "8 8 8 8 0" ]; then ok "$2: 8 results, one per job"; else fail "$2: results/distinct/jobs/done = '$r'"; fi
+expect_results() {  # expect_results RUN WHAT: one result per job of RUN's sweep, every job done
+  local r n
+  r=$(results "$1") n=$(jobs_of "$1")
+  if [ "$r" = "$n $n $n $n 0" ]; then ok "$2: $n results, one per job"; else fail "$2: results/distinct/jobs/done/leased = '$r'"; fi
 }
 ports_of() {  # the scheduler ports a run directory's jobs printed in their output
   grep -ho 'tcp://[^ ,]*:[0-9]*' "$1"/job-*.out 2>/dev/null | sed 's/.*://' | sort -u
@@ -152,9 +154,8 @@ submit_sweep() {  # submit_sweep RUN_DIR SBATCH_ARGS...: job id of the one-alloc
   (cd "$1" && sbatch --parsable --output="$1/job-%j.out" "${@:2}" "$src/deploy/slurm/soilsweep-sweep.sbatch" \
     "$src/sweeps/tiny.textproto")
 }
-submit_array() {
-  (cd "$1" && sbatch --parsable --output="$1/job-%A_%a.out" "${@:2}" "$src/deploy/slurm/soilsweep-array.sbatch" \
-    "$src/sweeps/tiny.textproto")
+submit_array() {  # submit_array RUN_DIR SWEEP_FILE SBATCH_ARGS...: job id of the array form
+  (cd "$1" && sbatch --parsable --output="$1/job-%A_%a.out" "${@:3}" "$src/deploy/slurm/soilsweep-array.sbatch" "$2")
 }
 worker_pid() { pgrep -f "soilsweep worker .*--id $1( |$)" | head -n 1; }  # worker_pid WORKER_ID
 node=$(hostname -s)
@@ -162,7 +163,7 @@ node=$(hostname -s)
 # --- E: keys missing, in both forms: exit 2 at once, naming the file (point 1) -----------------
 mkdir -p "$work/E"
 e1=$(submit_sweep "$work/E" --ntasks=1 --cpus-per-task=1)
-e2=$(submit_array "$work/E" --array=0 --cpus-per-task=1)
+e2=$(submit_array "$work/E" "$src/sweeps/tiny.textproto" --array=0 --cpus-per-task=1)
 wait_end "$e1" "${e2}_0"
 expect_state "$e1" "E one allocation without keys" "FAILED 2:0"
 expect_state "${e2}_0" "E array without keys" "FAILED 2:0"
@@ -190,7 +191,7 @@ b1=$(SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=1
   --signal=B:TERM@59)
 # C: an array of 4 one-CPU tasks with keys of its own
 "$src/deploy/slurm/make-keys.sh" "$work/C/keys" "$bin" >/dev/null
-c=$(SOILSWEEP_DIR=$work/C SOILSWEEP_KEYS=$work/C/keys submit_array "$work/C" --array=0-3 --cpus-per-task=1)
+c=$(SOILSWEEP_DIR=$work/C SOILSWEEP_KEYS=$work/C/keys submit_array "$work/C" "$here/tiny-16.textproto" --array=0-3 --cpus-per-task=1)
 echo "slurm_test: A=$a1 B=$b1 C=$c submitted at $((SECONDS - t_start)) s"
 
 # A (a): the whole job gets scancel --signal=TERM once a result is stored
@@ -224,15 +225,20 @@ expect_clean "A after the drain" "$ra" "$a1"
 # out of work while the killed one's lease is still pending (it must not leave then).
 a2=$(SOILSWEEP_SCHEDULER_ARGS="--lease-grace $A_LEASE_GRACE_S --resume-grace 4 --stop-wait 3" \
   submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
-# A (d) in the one-allocation form, watched in the background: once nothing is queued and both
-# workers run a job, kill -9 one of them; the other (--until-empty) runs out of work while the killed
-# one's lease is pending, and must stay for that job and run it.
-queue_empty_both_busy() {
-  sched_status "$ra" --json | grep -q '"queued": 0,' && holds_lease "$ra" "$node-$a2-0" && holds_lease "$ra" "$node-$a2-1"
+# A (d) in the one-allocation form, watched in the background: once nothing is queued, kill -9 a
+# worker that holds a lease; the other (--until-empty) has run out of work (or does once its own job
+# ends) while the killed one's lease is pending, and must stay for that job and run it. Which worker
+# holds the last leases depends on timing (the first run may leave one job or several), so the test
+# kills whichever holds one, not a fixed one.
+queue_empty_busy_worker() {  # prints a worker that holds a lease while nothing is queued
+  local w
+  sched_status "$ra" --json | grep -q '"queued": 0,' || return 1
+  for w in "$node-$a2-0" "$node-$a2-1"; do holds_lease "$ra" "$w" && { echo "$w"; return 0; }; done
+  return 1
 }
 (
-  wait_for "$EVENT_S" "A: queue empty, both workers busy" queue_empty_both_busy || exit 0
-  p=$(worker_pid "$node-$a2-0") && kill -9 "$p" && echo "$node-$a2-0" >"$work/A/killed"
+  wait_for "$EVENT_S" "A: queue empty, a worker busy" eval 'victim=$(queue_empty_busy_worker)' || exit 0
+  p=$(worker_pid "$victim") && kill -9 "$p" && echo "$victim" >"$work/A/killed"
 ) &
 a_killer=$!
 # C: task wc2 or wc3 takes over the scheduler (a second scheduler log); (d) kill -9 of the other's
@@ -292,12 +298,12 @@ expect_clean "C" "$work/C" "$c"
 flock "$work/C/scheduler.lock" sleep "$LOCK_HOLD_S" &
 holder=$!
 t_d=$SECONDS
-d=$(SOILSWEEP_DIR=$work/C SOILSWEEP_KEYS=$work/C/keys submit_array "$work/C" --array=0 --cpus-per-task=1)
+d=$(SOILSWEEP_DIR=$work/C SOILSWEEP_KEYS=$work/C/keys submit_array "$work/C" "$here/tiny-16.textproto" --array=0 --cpus-per-task=1)
 wait_end "${d}_0"
 wait "$holder"
 expect_state "${d}_0" "D late task, sweep complete" "COMPLETED 0:0"
 [ $((SECONDS - t_d)) -ge "$LOCK_HOLD_S" ] && ok "D: waited for the lock" || fail "D: ended before the lock was free"
-grep -q "8 jobs: 0 queued, 8 reused" "$work/C/job-${d}_0.out" && ! grep -q "stored (from" "$work/C/logs/scheduler-${d}_0.log" \
+grep -q "16 jobs: 0 queued, 16 reused" "$work/C/job-${d}_0.out" && ! grep -q "stored (from" "$work/C/logs/scheduler-${d}_0.log" \
   && ok "D: nothing recomputed" || fail "D: $(cat "$work/C/job-${d}_0.out")"
 expect_results "$work/C" "D"
 expect_clean "D" "$work/C" "$d"
