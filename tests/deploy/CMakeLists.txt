@@ -17,9 +17,11 @@ gtest_discover_tests(deploy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ${SOILSWEEP_TI
 # deploy/install-deps.sh --with-slurm when they are missing; exit 77 = skipped (not root).
 add_test(NAME slurm_forms
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:soilsweep> ${PROJECT_SOURCE_DIR})
-# Label `long` (CI skips it) for now: on the merged tree of session 6 it failed 2 of 4 runs on its
-# timing windows ("A: queue empty, both workers busy" beside the DEM end to end; "C: task 2 holds a
-# lease" within 180 s in a fresh-clone .ci/run, alone), passing in 82-87 s otherwise. Run it with
-# `ctest -L slurm`. The heartbeat-timing lock keeps it off the other timing-sensitive tests.
-set_tests_properties(slurm_forms PROPERTIES LABELS "slurm;long" TIMEOUT 600 SKIP_RETURN_CODE 77
+# In CI (label `slurm`; `ctest -L slurm` runs it alone). Session 6 labelled it long after 2 failures
+# in 4 runs on two timing assumptions: the resumed sweep of A always has two jobs left (it may have
+# one), and the array C still has work when its last fault comes (8 jobs could end first). Since then
+# A kills whichever worker holds a lease and C runs 16 jobs: 4 of 4 passes (90-94 s) beside the
+# coarse-graining study on both cores. The heartbeat-timing lock keeps it off the other
+# timing-sensitive tests.
+set_tests_properties(slurm_forms PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77
                      RESOURCE_LOCK "slurm;heartbeat_timing")
