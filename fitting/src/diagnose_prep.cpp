@@ -55,6 +55,7 @@ std::vector<size_t> find_spikes(std::span<const double> z_m, double sigmas, doub
   const double tau = std::max(sigmas * step_scale, span_fraction * span);
   // Each point against the median of its nearest monotone-response neighbours (three on each
   // side, itself excluded): robust to bursts of spikes and to spikes at either end.
+  std::vector<char> far(n, 0);
   for (size_t i = 0; i < n; ++i) {
     const auto pos = std::lower_bound(s.begin(), s.end(), i);
     std::vector<double> nb;
@@ -63,8 +64,24 @@ std::vector<size_t> find_spikes(std::span<const double> z_m, double sigmas, doub
     auto fwd = (pos != s.end() && *pos == i) ? pos + 1 : pos;
     for (int c = 0; c < 3 && fwd != s.end(); ++c, ++fwd) nb.push_back(z_m[*fwd]);
     if (nb.empty()) continue;
-    if (std::abs(z_m[i] - median(nb)) > tau) spikes.push_back(i);
+    far[i] = std::abs(z_m[i] - median(nb)) > tau;
   }
+  // A far point is a spike unless the plate got there and back in steps no larger than tau: a
+  // deep unload-reload excursion (or a final unload, which has no way back) leaves the monotone
+  // response by more than tau, but gradually; a glitch jumps there (docs/diagnosis.md). Each pass
+  // chains from the last point reached gradually (or on the monotone response), so a glitch inside
+  // an excursion does not cut the excursion off.
+  std::vector<char> from_left(n, 0), to_right(n, 0);
+  for (size_t i = 0, a = 0; i < n; ++i) {
+    from_left[i] = !far[i] || i == 0 || std::abs(z_m[i] - z_m[a]) <= tau;
+    if (from_left[i]) a = i;
+  }
+  for (size_t i = n, a = n - 1; i-- > 0;) {
+    to_right[i] = !far[i] || i + 1 == n || std::abs(z_m[i] - z_m[a]) <= tau;
+    if (to_right[i]) a = i;
+  }
+  for (size_t i = 0; i < n; ++i)
+    if (far[i] && !(from_left[i] && to_right[i])) spikes.push_back(i);
   return spikes;
 }
 

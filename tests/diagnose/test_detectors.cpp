@@ -11,6 +11,7 @@
 #include <set>
 
 #include "../common/binomial.hpp"
+#include "soilsweep/fitting/diagnose_models.hpp"
 #include "synth.hpp"
 
 namespace soilsweep::diagnose_test {
@@ -127,7 +128,7 @@ Measured measured_rate(Plant p, Form f) {
       {{Plant::layered_bed, Form::model}, {200, 0}},       {{Plant::layered_bed, Form::other}, {200, 0}},
       {{Plant::depth_gradient, Form::model}, {200, 0}},    {{Plant::depth_gradient, Form::other}, {194, 0}},
       {{Plant::plate_size_effect, Form::model}, {200, 0}}, {{Plant::plate_size_effect, Form::other}, {200, 0}},
-      {{Plant::unload_reload, Form::model}, {200, 0}},     {{Plant::unload_reload, Form::other}, {200, 5}},
+      {{Plant::unload_reload, Form::model}, {200, 0}},     {{Plant::unload_reload, Form::other}, {200, 0}},
       {{Plant::outliers, Form::model}, {200, 0}},
   };
   return table.at({p, f});
@@ -235,6 +236,24 @@ void planted(Plant plant, const std::string& id, Form form = Form::model) {
                            << "; the 200-seed rate " << m.detected << "/200 gives >= " << need;
   EXPECT_LE(t.others, allowed) << id << " (" << form_name(form) << "): another effect in " << t.others << "/"
                                << kSeeds << "; the 200-seed rate " << m.others << "/200 gives <= " << allowed;
+}
+
+// The spike rule (diagnose_prep.cpp) on hand-made traces: a 40 mm loading in 0.25 mm steps with an
+// unload-reload excursion 12 mm deep in 0.5 mm steps (deeper than the rule's 4 mm threshold, 0.1 x
+// span, as the curved branches of the other form reach) and a final 10 mm unload: neither is a spike;
+// one reading jumping 60 mm and back inside the excursion, and one at the loading's start, are.
+TEST(DiagnoseSpikes, GradualExcursionsAreNotSpikesJumpsAre) {
+  std::vector<double> z;
+  for (int i = 0; i <= 120; ++i) z.push_back(0.25e-3 * i);
+  for (int u = 1; u <= 24; ++u) z.push_back(z[120] - 0.5e-3 * u);
+  for (int u = 23; u >= 0; --u) z.push_back(z[120] - 0.5e-3 * u);
+  for (int i = 121; i <= 160; ++i) z.push_back(0.25e-3 * i);
+  for (int u = 1; u <= 20; ++u) z.push_back(0.04 - 0.5e-3 * u);
+  EXPECT_TRUE(dg::find_spikes(z, 8.0, 0.1).empty());
+  const size_t in_excursion = 121 + 10, at_start = 5;
+  z[in_excursion] += 0.06;
+  z[at_start] += 0.06;
+  EXPECT_EQ(dg::find_spikes(z, 8.0, 0.1), (std::vector<size_t>{at_start, in_excursion}));
 }
 
 TEST(DiagnosePlanted, SeatingOffset) { planted(Plant::seating_offset, "seating_offset"); }
