@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/draws.hpp"
 #include "support.hpp"
 
 namespace soilsweep::fitting::test {
@@ -33,11 +34,13 @@ struct FieldDraw {
   double k_true(double d) const { return kc / (d / 2) + kphi; }
 };
 
-// Draw number `i` (deterministic: its own seeded generator).
+// Draw number `i` (deterministic: its own seeded generator; uniforms, normals and the plate
+// shuffle by the fixed algorithms of tests/common/draws.hpp, not the standard library's
+// distributions or std::shuffle, so a draw is the same file with every standard library).
 inline FieldDraw field_draw(const std::vector<Soil>& soils, unsigned i) {
   std::mt19937_64 rng(0x5eed0000ULL + i);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
-  std::normal_distribution<double> N(0.0, 1.0);
+  auto U = [&rng] { return ::soilsweep::test::open_unit(rng); };  // (0, 1)
+  ::soilsweep::test::Normal N;
   FieldDraw d;
   const Soil& s = soils[i % soils.size()];
   d.soil = s.name;
@@ -46,12 +49,13 @@ inline FieldDraw field_draw(const std::vector<Soil>& soils, unsigned i) {
   d.kphi = s.kphi;
   d.start = static_cast<Start>(i / soils.size() % 3);
   d.newton_metre = (i / soils.size() / 3) % 2 == 1;
-  d.spacing_m = (1.0 + 2.0 * U(rng)) * 1e-3;
-  d.noise = 0.03 + 0.05 * U(rng);
-  d.scatter = 0.05 + 0.15 * U(rng);
-  const double z_cap = 0.03 + 0.05 * U(rng);  // depth of the mean curve at the load cap
+  d.spacing_m = (1.0 + 2.0 * U()) * 1e-3;
+  d.noise = 0.03 + 0.05 * U();
+  d.scatter = 0.05 + 0.15 * U();
+  const double z_cap = 0.03 + 0.05 * U();  // depth of the mean curve at the load cap
   std::vector<double> pool{0.10, 0.15, 0.20, 0.25, 0.30};
-  std::shuffle(pool.begin(), pool.end(), rng);
+  for (size_t j = pool.size() - 1; j > 0; --j)  // Fisher-Yates
+    std::swap(pool[j], pool[static_cast<size_t>(U() * static_cast<double>(j + 1))]);
   d.diameters.assign(pool.begin(), pool.begin() + 3);
   std::sort(d.diameters.begin(), d.diameters.end());
   d.trials_min = 99;
@@ -64,13 +68,13 @@ inline FieldDraw field_draw(const std::vector<Soil>& soils, unsigned i) {
     // soft soil goes deeper, to 0.25 m at most, rather than stop at a few kPa).
     const double p_cap = std::max(k * std::pow(z_cap, d.n), std::min(20e3, k * std::pow(0.25, d.n)));
     const double area = M_PI * dia * dia / 4;
-    const int trials = 5 + static_cast<int>(U(rng) * 11);
+    const int trials = 5 + static_cast<int>(U() * 11);
     d.trials_min = std::min(d.trials_min, trials);
     d.trials_max = std::max(d.trials_max, trials);
     for (int t = 0; t < trials; ++t) {
       const double scale = std::exp(d.scatter * N(rng));  // sinkage of this trial = scale x mean
-      const double travel = d.start == Start::free_travel ? 2e-3 + 8e-3 * U(rng) : 0.0;
-      const double phase = d.spacing_m * U(rng);
+      const double travel = d.start == Start::free_travel ? 2e-3 + 8e-3 * U() : 0.0;
+      const double phase = d.spacing_m * U();
       d.contact_m.push_back(travel);
       // Recorded sinkage x = travel-from-start; true sinkage from contact z = x - travel.
       for (int j = 0;; ++j) {

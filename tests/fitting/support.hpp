@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "../common/draws.hpp"
+
 namespace soilsweep::fitting::test {
 
 struct Soil {
@@ -64,13 +66,14 @@ enum class Noise { absolute, relative };
 
 // N points uniformly spaced on (0, z_max]; p = k z^n with Gaussian noise of standard deviation
 // `noise` x p(z_max) (Noise::absolute, homoscedastic) or `noise` x p(z) (Noise::relative,
-// multiplicative). noise = 0: exact curve.
+// multiplicative). noise = 0: exact curve. The noise is drawn by the fixed-algorithm normal of
+// tests/common/draws.hpp: a seed gives the same curve with every standard library.
 inline Curve power_curve(double k, double n, double diameter_m, double noise, unsigned seed,
                          Noise kind = Noise::relative, int points = 100, double z_max = 0.05) {
   Curve c;
   c.diameter_m = diameter_m;
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
+  ::soilsweep::test::Normal g;
   const double sigma = noise * k * std::pow(z_max, n);
   for (int i = 1; i <= points; ++i) {
     const double z = z_max * i / points;

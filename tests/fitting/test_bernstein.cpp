@@ -1,6 +1,9 @@
 // Bernstein fits: exact and noisy round trips on every published soil, interval coverage.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "soilsweep/fitting/bernstein.hpp"
 #include "soilsweep/fitting/stats.hpp"
 #include "support.hpp"
@@ -63,15 +66,23 @@ TEST(Bernstein, NoisyRoundTripOfEveryPublishedSoil) {
   RecordProperty("interval_misses", misses);
 }
 
-// For every published soil and both plates, 200 noisy seeds each; the pooled coverage of the
-// 95% interval of n must be in 93-97%. Why that band: the interval is asymptotic (a t interval
-// from the fit's own residuals, exact only for a linear model), so its true coverage may differ
-// from 95 % by the method's error, allowed here up to 2 %; sampling adds little (binomial sd over
-// ~12,800 fits: sqrt(0.95 x 0.05 / 12800) = 0.19 %, so 3.3 sd = 0.63 %). With the fixed-algorithm
-// draws of tests/common/draws.hpp the coverage measured 0.9502 / 0.9496, so the band could shrink
-// to 95 +- 0.63 % once these tests draw through it (issue 20; support.hpp still uses the library's
-// normal_distribution, on which Bekker.ClosePlatesAreIllConditionedAndSaySo's one draw relies).
-double coverage_of_n(test::Noise noise, ErrorModel errors) {
+// For every published soil and both plates, 200 noisy seeds each (12,800 fits, drawn by the
+// fixed-algorithm normal of tests/common/draws.hpp through power_curve, so the same fits with every
+// standard library); the pooled coverage of the 95% interval of n must lie within 95 % +- band.
+// The band: sampling, 3.3 binomial sd (sqrt(0.95 x 0.05 / 12800) = 0.19 %, so 0.64 %: a correct
+// interval on fresh seeds fails 1 in 1000 times), plus the method's error, allowed up to 0.4 %: the
+// interval is a t interval from the fit's own residuals, exact only for a linear model, and the
+// coverages measured with these draws, 0.9502 (absolute noise) and 0.9496 (relative), put that error
+// within |0.9502 - 0.95| + 1.96 sd = 0.40 % and 0.42 % at 95 % confidence (rounded to 0.4 %); so
+// 95 +- 1.04 %. (It was 93-97 %, a 2 % method error, while the draws came from the library's
+// normal_distribution; an interval 5 % too narrow covers 93.6 % / 93.8 % here, measured, and
+// passed that band.)
+struct Coverage {
+  double rate = 0;
+  int fits = 0;
+};
+
+Coverage coverage_of_n(test::Noise noise, ErrorModel errors) {
   // Independent noise for every soil, plate and seed (shared seeds would make the
   // multiplicative-noise fits of all soils identical in n error).
   int total = 0, covered = 0;
@@ -90,19 +101,22 @@ double coverage_of_n(test::Noise noise, ErrorModel errors) {
     }
   const double coverage = static_cast<double>(covered) / total;
   std::printf("coverage of the 95%% interval of n: %.4f over %d fits\n", coverage, total);
-  return coverage;
+  return {coverage, total};
 }
 
+// 95 % +- (3.3 binomial sd + 0.4 % method error): see the comment above coverage_of_n.
+double coverage_band(int fits) { return 3.3 * std::sqrt(0.95 * 0.05 / fits) + 0.004; }
+
 TEST(Bernstein, IntervalOfNCovers95PercentOver200SeedsAbsoluteNoise) {
-  const double cov = coverage_of_n(test::Noise::absolute, ErrorModel::absolute);
-  EXPECT_GE(cov, 0.93);
-  EXPECT_LE(cov, 0.97);
+  const Coverage c = coverage_of_n(test::Noise::absolute, ErrorModel::absolute);
+  EXPECT_EQ(c.fits, 12800);
+  EXPECT_NEAR(c.rate, 0.95, coverage_band(c.fits));
 }
 
 TEST(Bernstein, IntervalOfNCovers95PercentOver200SeedsRelativeNoise) {
-  const double cov = coverage_of_n(test::Noise::relative, ErrorModel::relative);
-  EXPECT_GE(cov, 0.93);
-  EXPECT_LE(cov, 0.97);
+  const Coverage c = coverage_of_n(test::Noise::relative, ErrorModel::relative);
+  EXPECT_EQ(c.fits, 12800);
+  EXPECT_NEAR(c.rate, 0.95, coverage_band(c.fits));
 }
 
 TEST(Bernstein, DepthWindowAndTooFewPoints) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -78,6 +79,39 @@ std::vector<double> numbers_of(const std::string& json, const std::string& key) 
   return out;
 }
 
+// All [lo, hi] pairs of a JSON key in order of appearance.
+std::vector<std::pair<double, double>> pairs_of(const std::string& json, const std::string& key) {
+  std::vector<std::pair<double, double>> out;
+  const std::regex re("\"" + key + "\": \\[(-?[0-9.eE+-]+), (-?[0-9.eE+-]+)\\]");
+  for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
+    out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
+  return out;
+}
+
+// The string value of a JSON key (first occurrence; the values here have no escapes).
+std::string string_of(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": \"([^\"]*)\""))) return "<no " + key + ">";
+  return m[1];
+}
+
+// A parameter line of the text output, "  NAME   = VALUE  95% [LO, HI] UNIT", in order of appearance.
+struct PrintedParam {
+  double value = 0, lo = 0, hi = 0;
+};
+std::vector<PrintedParam> printed_params(const std::string& text, const std::string& name) {
+  std::vector<PrintedParam> out;
+  const std::regex re("\n  " + name + " *= (-?[0-9.eE+-]+) +95% \\[(-?[0-9.eE+-]+), (-?[0-9.eE+-]+)\\]");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+    out.push_back({std::stod((*it)[1]), std::stod((*it)[2]), std::stod((*it)[3])});
+  return out;
+}
+
+// A number printed to 6 significant digits (%.6g) against the value it prints.
+void expect_6g(double printed, double value, const std::string& what) {
+  EXPECT_NEAR(printed, value, 5e-6 * std::abs(value) + 1e-300) << what;
+}
+
 TEST_F(FitCommands, FitBernsteinJsonMatchesTheLibrary) {
   const Proc r = run("fit " + data("lhs1.csv") + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -118,9 +152,31 @@ TEST_F(FitCommands, FitBernsteinJsonMatchesTheLibrary) {
     EXPECT_NEAR(pk[i], f.k * 1e-3, 1e-6 * pk[i]);
     EXPECT_EQ(ppts[i], f.points);
   }
+  // The text output with a depth window: each plate's k and n (kN/m^(n+2), 6 digits) and point
+  // count are the library's combined fit over z <= 10 mm, fewer points than the full-depth fit.
   const Proc t = run("fit " + data("lhs1.csv") + " --zmax 0.01");
   ASSERT_EQ(t.rc, 0) << t.err;
   EXPECT_NE(t.out.find("kN/m^(n+2)"), std::string::npos);
+  const auto tk = printed_params(t.out, "k"), tn = printed_params(t.out, "n");
+  ASSERT_EQ(tk.size(), 2u) << t.out;
+  ASSERT_EQ(tn.size(), 2u) << t.out;
+  FitOptions window;
+  window.z_max_m = 0.01;
+  for (size_t i = 0; i < 2; ++i) {
+    const CombinedFit c = combine_trials(plates[i].trials, window);
+    ASSERT_TRUE(c.ok) << c.message;
+    expect_6g(tk[i].value, c.k.value * 1e-3, "k");
+    expect_6g(tk[i].lo, c.k.lo * 1e-3, "k lo");
+    expect_6g(tk[i].hi, c.k.hi * 1e-3, "k hi");
+    expect_6g(tn[i].value, c.n.value, "n");
+    expect_6g(tn[i].lo, c.n.lo, "n lo");
+    expect_6g(tn[i].hi, c.n.hi, "n hi");
+    EXPECT_LE(c.z_max_m, 0.01);
+    EXPECT_LT(c.points, pts[i]);
+    char head[64];
+    std::snprintf(head, sizeof head, "15 trial(s): %d points, ", c.points);
+    EXPECT_NE(t.out.find(head), std::string::npos) << head << " in " << t.out;
+  }
 }
 
 TEST_F(FitCommands, FitBekkerSaysIllPosedOnCloseMeasuredPlates) {
@@ -133,10 +189,54 @@ TEST_F(FitCommands, FitBekkerSaysIllPosedOnCloseMeasuredPlates) {
   const auto cond = numbers_of(r.out, "condition_number");
   ASSERT_FALSE(cond.empty());
   EXPECT_NEAR(cond[0], 805.9, 0.1);
+  // The numbers and the verdict are the library's on the same preprocessing: each plate's trials
+  // combined, then Bekker over the two plates (JSON numbers have 10 significant digits).
+  const auto plates = prepare_plates(read_measured_csv(data("pond-silt.csv")));
+  ASSERT_EQ(plates.size(), 2u);
+  std::vector<CombinedFit> comb;
+  for (const auto& p : plates) {
+    comb.push_back(combine_trials(p.trials));
+    comb.back().plate_diameter_m = p.diameter_m;
+  }
+  const BekkerFit b = combine_bekker(comb);
+  ASSERT_TRUE(b.ok) << b.message;
+  ASSERT_TRUE(b.ill_posed);
+  auto near10 = [](double printed, double value, const char* what) {
+    EXPECT_NEAR(printed, value, 1e-9 * std::abs(value)) << what;
+  };
+  near10(numbers_of(r.out, "kc_kN_per_m_n1").at(0), b.kc.value * 1e-3, "kc");
+  near10(numbers_of(r.out, "kphi_kN_per_m_n2").at(0), b.kphi.value * 1e-3, "kphi");
+  near10(numbers_of(r.out, "n").at(0), b.n.value, "n");
+  const auto kc_ci = pairs_of(r.out, "kc_ci95"), kphi_ci = pairs_of(r.out, "kphi_ci95"), n_ci = pairs_of(r.out, "n_ci95");
+  ASSERT_EQ(kc_ci.size(), 1u);
+  ASSERT_EQ(kphi_ci.size(), 1u);
+  ASSERT_EQ(n_ci.size(), 1u);
+  near10(kc_ci[0].first, b.kc.lo * 1e-3, "kc lo");
+  near10(kc_ci[0].second, b.kc.hi * 1e-3, "kc hi");
+  near10(kphi_ci[0].first, b.kphi.lo * 1e-3, "kphi lo");
+  near10(kphi_ci[0].second, b.kphi.hi * 1e-3, "kphi hi");
+  near10(n_ci[0].first, b.n.lo, "n lo");
+  near10(n_ci[0].second, b.n.hi, "n hi");
+  near10(cond[0], b.condition_number, "condition number");
+  EXPECT_EQ(numbers_of(r.out, "points").at(0), b.fit.points);
+  EXPECT_EQ(string_of(r.out, "reason"), b.reason);
+  EXPECT_EQ(string_of(r.out, "combined"), "mean over trials");
   const Proc text = run("fit " + data("pond-silt.csv") + " --law bekker");
   ASSERT_EQ(text.rc, 0);
   EXPECT_NE(text.out.find("ILL-POSED"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("NOT soil properties"), std::string::npos);
+  // The text names the criteria the library found, and prints its numbers (6 digits).
+  ASSERT_EQ(b.reason.rfind("ill-posed: ", 0), 0u) << b.reason;
+  EXPECT_NE(text.out.find("ILL-POSED decomposition: " + b.reason.substr(11) + "\n"), std::string::npos) << text.out;
+  const auto tkc = printed_params(text.out, "kc"), tkphi = printed_params(text.out, "kphi"), tn = printed_params(text.out, "n");
+  ASSERT_EQ(tkc.size(), 1u) << text.out;
+  ASSERT_EQ(tkphi.size(), 1u) << text.out;
+  ASSERT_EQ(tn.size(), 1u) << text.out;
+  expect_6g(tkc[0].value, b.kc.value * 1e-3, "kc");
+  expect_6g(tkc[0].lo, b.kc.lo * 1e-3, "kc lo");
+  expect_6g(tkc[0].hi, b.kc.hi * 1e-3, "kc hi");
+  expect_6g(tkphi[0].value, b.kphi.value * 1e-3, "kphi");
+  expect_6g(tn[0].value, b.n.value, "n");
 }
 
 TEST_F(FitCommands, FitOtherLawsAndComparison) {
@@ -235,14 +335,24 @@ TEST_F(FitCommands, MalformedCsvNamesFileLineAndExpectation) {
   EXPECT_NE(r.err.find(bad.string() + ":4: field 'pressure_kPa': expected a number, found 'abc'"), std::string::npos)
       << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
   std::ofstream(bad) << "sinkage_inch,pressure_kPa\n1,2\n";
   const Proc u = run("fit " + bad.string());
-  EXPECT_NE(u.err.find(":1: unknown column 'sinkage_inch'"), std::string::npos) << u.err;
+  EXPECT_EQ(u.rc, 1);
+  EXPECT_NE(u.err.find(bad.string() + ":1: unknown column 'sinkage_inch'"), std::string::npos) << u.err;
+  EXPECT_EQ(std::count(u.err.begin(), u.err.end(), '\n'), 1) << u.err;
+  EXPECT_TRUE(u.out.empty()) << u.out;
 }
 
 // A database written through db/: the published soils at a 0.4 m plate (with the Figure 14
 // simulated soil) and, at 0.2 m, the equal-area wrong-shape pair of docs/fitting.md.
-fs::path make_database(const fs::path& dir) {
+struct StoredSoil {  // a job of make_database with a result: its fitted law and its stored curve
+  std::string key;
+  double diameter_m = 0, k = 0, n = 0;
+  std::vector<double> z_m, p_pa;
+};
+
+fs::path make_database(const fs::path& dir, std::vector<StoredSoil>* stored = nullptr) {
   const fs::path path = dir / "soils.db";
   auto d = db::Database::open(path.string());
   std::vector<std::pair<db::NewJob, std::pair<double, double>>> soils;
@@ -275,20 +385,52 @@ fs::path make_database(const fs::path& dir) {
     f->set_n(law.second);
     f->set_points(100);
     f->set_r2(1);
+    StoredSoil st{job.job_key, job.diameter_m, law.first, law.second, {}, {}};
     for (int p = 1; p <= 100; ++p) {
       auto* t = r.add_trace();
       const double z = 0.001 * p;
       t->set_sinkage_m(z);
       t->set_pressure_pa(law.first * std::pow(z, law.second));
+      st.z_m.push_back(t->sinkage_m());
+      st.p_pa.push_back(t->pressure_pa());
     }
     db::insert_result(d, row->id, 1, "test", r, 2.0);
+    if (stored) stored->push_back(std::move(st));
   }
   tx.commit();
   return path;
 }
 
+// A curve by linear interpolation of its points with z > 0 (sorted by z), held at the end values
+// outside them: how match.hpp reads a recorded curve.
+double interpolate(const std::vector<double>& zs, const std::vector<double>& ps, double x) {
+  std::vector<std::pair<double, double>> pts;
+  for (size_t i = 0; i < zs.size(); ++i)
+    if (zs[i] > 0 && std::isfinite(ps[i])) pts.push_back({zs[i], ps[i]});
+  std::stable_sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (x <= pts.front().first) return pts.front().second;
+  if (x >= pts.back().first) return pts.back().second;
+  size_t i = 1;
+  while (pts[i].first <= x) ++i;
+  const double w = (x - pts[i - 1].first) / (pts[i].first - pts[i - 1].first);
+  return pts[i - 1].second + w * (pts[i].second - pts[i - 1].second);
+}
+double z_first(const std::vector<double>& zs) {
+  double m = INFINITY;
+  for (double z : zs)
+    if (z > 0) m = std::min(m, z);
+  return m;
+}
+double z_last(const std::vector<double>& zs) { return *std::max_element(zs.begin(), zs.end()); }
+
+struct Score {
+  std::string job;
+  double eq6_rel = 0, l2_log = 0;
+};
+
 TEST_F(FitCommands, MatchOnADatabase) {
-  const fs::path dbp = make_database(dir_);
+  std::vector<StoredSoil> stored;
+  const fs::path dbp = make_database(dir_, &stored);
   const Proc fig = run("match --db " + dbp.string() + " --k 1986 --n 0.69 --diameter 0.4 --rule eq6 --json");
   ASSERT_EQ(fig.rc, 0) << fig.err;
   const std::regex first("\"rank\": 1, \"job_id\": \"[0-9]+\", \"job\": \"([^\"]+)\"");
@@ -305,11 +447,110 @@ TEST_F(FitCommands, MatchOnADatabase) {
     EXPECT_EQ(m[1], "fig14-shape") << rule;
     EXPECT_NE(l2.out.find("\"curves_used\": false"), std::string::npos);  // --k/--n has no curve
   }
-  // A measured target: its fit and averaged curve; table output names both scores.
+
+  // A measured target: the largest plate of pond-silt.csv (0.045 m), its law combined over the
+  // trials and its averaged curve, against every stored soil's curve. The scores are recomputed
+  // here from their definitions (match.hpp) on the same data: Eq. 6's relative difference of
+  // int_0^z_hi k z^n dz with z_hi the target fit's deepest point, and the RMS difference of ln p of
+  // the two curves at 200 midpoints of their shared depth range.
+  const auto plates = prepare_plates(read_measured_csv(data("pond-silt.csv")));
+  ASSERT_EQ(plates.size(), 2u);
+  const PlateData& plate = plates[0].diameter_m > plates[1].diameter_m ? plates[0] : plates[1];
+  const CombinedFit target = combine_trials(plate.trials);
+  ASSERT_TRUE(target.ok) << target.message;
+  const std::vector<double>& tz = plate.averaged.z_mean_m;
+  const std::vector<double>& tp = plate.averaged.p_pa;
+  const double z_hi = target.z_max_m;
+  const double area_t = power_law_integral(target.k.value, target.n.value, 0, z_hi);
+  std::vector<Score> expected;
+  for (const auto& c : stored) {
+    Score sc{c.key, std::abs(area_t - power_law_integral(c.k, c.n, 0, z_hi)) / area_t, 0};
+    const double lo = std::max(z_first(tz), z_first(c.z_m)), hi = std::min(z_last(tz), z_last(c.z_m));
+    ASSERT_GT(hi, lo);
+    double sum = 0;
+    for (int g = 0; g < 200; ++g) {
+      const double z = lo + (hi - lo) * (g + 0.5) / 200;
+      const double d = std::log(interpolate(tz, tp, z)) - std::log(interpolate(c.z_m, c.p_pa, z));
+      sum += d * d;
+    }
+    sc.l2_log = std::sqrt(sum / 200);
+    expected.push_back(sc);
+  }
+  std::vector<Score> best = expected;
+  std::stable_sort(best.begin(), best.end(), [](const Score& a, const Score& b) { return a.l2_log < b.l2_log; });
+  ASSERT_GE(best.size(), 4u);
+  std::printf("measured pond silt, L2 best: %s %.4f, %s %.4f, %s %.4f; next %s %.4f\n", best[0].job.c_str(),
+              best[0].l2_log, best[1].job.c_str(), best[1].l2_log, best[2].job.c_str(), best[2].l2_log,
+              best[3].job.c_str(), best[3].l2_log);
+  auto expected_of = [&](const std::string& job) -> const Score* {
+    for (const auto& e : expected)
+      if (e.job == job) return &e;
+    return nullptr;
+  };
+
+  // JSON, all candidates: the target, the range, and every candidate's scores in L2 order.
+  const Proc all = run("match --db " + dbp.string() + " --measured " + data("pond-silt.csv") + " --rule l2 --top 0 --json");
+  ASSERT_EQ(all.rc, 0) << all.err;
+  EXPECT_NEAR(numbers_of(all.out, "k_kN_per_m_n2").at(0), target.k.value * 1e-3, 1e-9 * target.k.value * 1e-3);
+  EXPECT_NEAR(numbers_of(all.out, "n").at(0), target.n.value, 1e-9 * target.n.value);
+  EXPECT_DOUBLE_EQ(numbers_of(all.out, "measured_plate_diameter_m").at(0), 0.045);
+  const auto range = pairs_of(all.out, "depth_range_m");
+  ASSERT_EQ(range.size(), 1u);
+  EXPECT_EQ(range[0].first, 0.0);
+  EXPECT_NEAR(range[0].second, z_hi, 1e-9 * z_hi);
+  EXPECT_EQ(numbers_of(all.out, "considered").at(0), static_cast<double>(stored.size()));
+  const std::regex row_re("\"rank\": ([0-9]+), \"job_id\": \"[0-9]+\", \"job\": \"([^\"]+)\"[^}]*\"eq6_rel\": "
+                          "(-?[0-9.eE+-]+), \"l2_log\": (-?[0-9.eE+-]+)[^}]*\"curves_used\": (true|false)");
+  std::vector<Score> listed;
+  for (auto it = std::sregex_iterator(all.out.begin(), all.out.end(), row_re); it != std::sregex_iterator(); ++it) {
+    EXPECT_EQ(std::stoi((*it)[1]), static_cast<int>(listed.size()) + 1);
+    EXPECT_EQ((*it)[5], "true") << (*it)[2];  // both sides have a curve
+    listed.push_back({(*it)[2], std::stod((*it)[3]), std::stod((*it)[4])});
+  }
+  ASSERT_EQ(listed.size(), stored.size()) << all.out;
+  for (size_t i = 0; i < listed.size(); ++i) {
+    const Score* e = expected_of(listed[i].job);
+    ASSERT_NE(e, nullptr) << listed[i].job;
+    EXPECT_NEAR(listed[i].eq6_rel, e->eq6_rel, 1e-8 * e->eq6_rel + 1e-12) << listed[i].job;
+    EXPECT_NEAR(listed[i].l2_log, e->l2_log, 1e-8 * e->l2_log + 1e-12) << listed[i].job;
+    if (i) {
+      EXPECT_LE(listed[i - 1].l2_log, listed[i].l2_log) << "rank " << i + 1;
+    }
+  }
+  EXPECT_EQ(listed[0].job, best[0].job);
+
+  // The table of the best 3 names both scores and lists the same soils in the same order with the
+  // same scores (4 decimals).
   const Proc meas = run("match --db " + dbp.string() + " --measured " + data("pond-silt.csv") + " --rule l2 --top 3");
   ASSERT_EQ(meas.rc, 0) << meas.err;
   EXPECT_NE(meas.out.find("eq6_rel"), std::string::npos);
   EXPECT_NE(meas.out.find("l2_log"), std::string::npos);
+  std::istringstream lines(meas.out);
+  std::string line;
+  std::vector<Score> table;
+  while (std::getline(lines, line)) {
+    std::istringstream f(line);
+    int rank = 0;
+    std::string id, job;
+    double diam, k, n, porosity, eq6, l2;
+    if (!(f >> rank >> id >> job >> diam >> k >> n >> porosity >> eq6 >> l2)) continue;
+    EXPECT_EQ(rank, static_cast<int>(table.size()) + 1) << line;
+    table.push_back({job, eq6, l2});
+  }
+  ASSERT_EQ(table.size(), 3u) << meas.out;
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(table[i].job, listed[i].job) << "rank " << i + 1;
+    const Score* e = expected_of(table[i].job);
+    ASSERT_NE(e, nullptr) << table[i].job;
+    EXPECT_NEAR(table[i].eq6_rel, e->eq6_rel, 5.01e-5) << table[i].job;
+    EXPECT_NEAR(table[i].l2_log, e->l2_log, 5.01e-5) << table[i].job;
+  }
+  // No soil left out scores better than the third listed.
+  for (const auto& e : expected) {
+    if (e.job != table[0].job && e.job != table[1].job && e.job != table[2].job) {
+      EXPECT_GE(e.l2_log, expected_of(table[2].job)->l2_log) << e.job;
+    }
+  }
   EXPECT_NE(run("match --db " + (dir_ / "missing.db").string() + " --k 1 --n 1").rc, 0);
 }
 

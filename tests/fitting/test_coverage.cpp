@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
+#include <string>
 
+#include "../common/binomial.hpp"
+#include "../common/draws.hpp"
 #include "field_synth.hpp"
 #include "soilsweep/fitting/measured_csv.hpp"
 #include "soilsweep/fitting/preprocess.hpp"
@@ -62,12 +66,16 @@ TEST(FieldCurves, EachKindFittedWithoutBias) {
   }
 }
 
-TEST(FieldCurves, ContactOfEightMillimetresFreeTravelIsFound) {
-  // One 0.2 m plate, p = 500 kPa/m^0.72 z^0.72, samples every 2 mm from 8.3 mm before contact,
-  // 3% noise: the contact lies between the last unloaded sample and the first loaded one.
+// A count over `runs` fresh draws against a rate measured as k of n on other draws: at least what
+// the rate's one-sided 95% lower bound allows but with probability 1e-3 (tests/common/binomial.hpp).
+int at_least(int runs, int k, int n) { return soilsweep::test::min_successes(runs, soilsweep::test::rate_lower_bound(k, n)); }
+
+// One 0.2 m plate of 8 trials, p = 500 kPa/m^0.72 z^0.72, samples every 2 mm from 8.3 mm before
+// contact (each trial offset by 0.25 mm), 3% noise; generator seed `seed`.
+std::string free_travel_file(unsigned seed) {
   std::string csv = "trial,plate_diameter_m,sinkage_mm,pressure_kPa\n";
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> N(0.0, 1.0);
+  std::mt19937_64 rng(seed);
+  soilsweep::test::Normal N;
   char line[96];
   for (int t = 0; t < 8; ++t)
     for (int j = 0; j < 30; ++j) {
@@ -76,28 +84,53 @@ TEST(FieldCurves, ContactOfEightMillimetresFreeTravelIsFound) {
       std::snprintf(line, sizeof line, "T%d,0.2,%.4f,%.5f\n", t, x * 1e3, p * 1e-3);
       csv += line;
     }
-  std::istringstream in(csv);
-  const auto plates = prepare_plates(parse_measured_csv(in, "travel.csv"));
-  ASSERT_EQ(plates.size(), 1u);
-  // Each trial within 0.75 mm (a third of the spacing; the paper's rule is off by up to 2 mm),
-  // their mean within 0.25 mm.
-  double mean = 0;
-  for (const auto& tr : plates[0].trials) {
-    EXPECT_EQ(tr.contact.how, "bracket");
-    EXPECT_LE(tr.contact.bracket_lo_m, 8.3e-3);
-    EXPECT_GE(tr.contact.bracket_hi_m, 8.3e-3);
-    EXPECT_NEAR(tr.contact.z0_m, 8.3e-3, 0.75e-3) << tr.name;
-    mean += tr.contact.z0_m / static_cast<double>(plates[0].trials.size());
-  }
-  EXPECT_NEAR(mean, 8.3e-3, 0.25e-3);
-  const CombinedFit c = combine_trials(plates[0].trials);
-  EXPECT_NEAR(c.n.value, 0.72, 0.02);
-  EXPECT_TRUE(c.n.contains(0.72)) << c.n.lo << " " << c.n.hi;
-  EXPECT_EQ(c.intervals, "t over trials");
+  return csv;
 }
 
-// The CI version of the coverage study: 20 draws spread over soils, starts and units; the 95%
-// interval of n must contain the truth in at least 17 of them, for each law.
+TEST(FieldCurves, ContactOfEightMillimetresFreeTravelIsFound) {
+  // On every file the contact lies between the last unloaded sample and the first loaded one
+  // (held on all 32000 trials of the 4000 measured files). How close the estimate comes is a matter
+  // of the noise, so it is counted over kFiles files (seeds 7 + i) against the rates measured on
+  // 4000 other files (seeds 1000000 + i): a trial within 0.75 mm (a third of the spacing; the
+  // paper's rule is off by up to 2 mm) 31896 of 32000 trials; the trials' mean within 0.25 mm
+  // 3995 of 4000 files; combined n within 0.02 of the truth 3986 of 4000, its interval holding the
+  // truth 3814 of 4000.
+  constexpr int kFiles = 20;
+  int trials = 0, within = 0, mean_within = 0, n_within = 0, n_covered = 0;
+  for (int i = 0; i < kFiles; ++i) {
+    std::istringstream in(free_travel_file(7u + static_cast<unsigned>(i)));
+    const auto plates = prepare_plates(parse_measured_csv(in, "travel.csv"));
+    ASSERT_EQ(plates.size(), 1u);
+    ASSERT_EQ(plates[0].trials.size(), 8u);
+    double mean = 0;
+    for (const auto& tr : plates[0].trials) {
+      EXPECT_EQ(tr.contact.how, "bracket");
+      EXPECT_LE(tr.contact.bracket_lo_m, 8.3e-3);
+      EXPECT_GE(tr.contact.bracket_hi_m, 8.3e-3);
+      ++trials;
+      within += std::abs(tr.contact.z0_m - 8.3e-3) <= 0.75e-3;
+      mean += tr.contact.z0_m / static_cast<double>(plates[0].trials.size());
+    }
+    mean_within += std::abs(mean - 8.3e-3) <= 0.25e-3;
+    const CombinedFit c = combine_trials(plates[0].trials);
+    ASSERT_TRUE(c.ok) << c.message;
+    EXPECT_EQ(c.intervals, "t over trials");
+    n_within += std::abs(c.n.value - 0.72) <= 0.02;
+    n_covered += c.n.contains(0.72);
+  }
+  std::printf("free travel: trial contact within 0.75 mm %d/%d, mean within 0.25 mm %d/%d, n within 0.02 %d/%d, "
+              "n interval holds 0.72 %d/%d\n", within, trials, mean_within, kFiles, n_within, kFiles, n_covered, kFiles);
+  EXPECT_GE(within, at_least(trials, 31896, 32000));
+  EXPECT_GE(mean_within, at_least(kFiles, 3995, 4000));
+  EXPECT_GE(n_within, at_least(kFiles, 3986, 4000));
+  EXPECT_GE(n_covered, at_least(kFiles, 3814, 4000));
+}
+
+// The CI version of the coverage study: 20 draws spread over soils, starts and units (draw 11 j,
+// j < 20); for each law, the count of draws whose 95% interval of n holds the truth is held to the
+// coverage measured on 960 other draws (1000-1959, the same fits): Bernstein (one plate per draw)
+// 2705 of 2880 plate fits (93.9 %), Bekker 896 of 960 (93.3 %), so at least 14 of 20 each. (The
+// earlier bound, 17 of 20, fails 3-4 % of fresh sets of draws at those rates.)
 TEST(FieldCurves, NIntervalCoverageOf20Draws) {
   const auto soils = test::load_soils();
   int bern = 0, bek = 0;
@@ -111,9 +144,10 @@ TEST(FieldCurves, NIntervalCoverageOf20Draws) {
     ASSERT_TRUE(b.ok) << b.message;
     bek += b.n.contains(d.n);
   }
-  std::printf("n covered: Bernstein %d/20, Bekker %d/20\n", bern, bek);
-  EXPECT_GE(bern, 17);
-  EXPECT_GE(bek, 17);
+  std::printf("n covered: Bernstein %d/20 (at least %d), Bekker %d/20 (at least %d)\n", bern, at_least(20, 2705, 2880),
+              bek, at_least(20, 896, 960));
+  EXPECT_GE(bern, at_least(20, 2705, 2880));
+  EXPECT_GE(bek, at_least(20, 896, 960));
 }
 
 TEST(FieldCurves, Lhs1CombinedNLiesWithinItsTrialsOwnFits) {
