@@ -249,31 +249,48 @@ void run_extensions(const dg::Diagnosis& d, const std::string& db_path, const st
     const double H = find_param(d.effect("layered_bed"), "interface_depth_m")->value;
     const SimSoil* upper = best_on(t.lo, H);
     const SimSoil* lower = best_on(H, t.hi);
-    if (upper && lower && H < top) {
+    if (upper && lower && upper == lower) {
+      // Both sides of the knee match one soil best: a two-layer bed of it is that soil again.
+      gain.notes.push_back("layered_bed: job " + std::to_string(upper->job) +
+                           " matches best both above and below the interface depth: the database does "
+                           "not resolve the layers (add soils that differ in the swept axes)");
+    } else if (upper && lower && H < top) {
       const v1::SimSpec su = spec_of(*upper), sl = spec_of(*lower);
-      // Each layer takes the material and the particles (grain size) of its soil. The knee is the
-      // sinkage at which the plate starts to feel the stiffer layer; the layer itself may lie up to
-      // about one plate diameter below it (the pressure bulb: under a circular load the vertical
-      // stress is still ~65 % of the surface pressure 0.5 D below the plate, ~28 % at 1 D). Top-layer
-      // thicknesses H, H + D/2 and H + D (those leaving two coarse grains below) are run on the
-      // matched plate and the best one is the extension (docs/diagnosis.md).
+      // Each layer takes the material, the particles (grain size) and the compaction of its soil. The
+      // knee is the sinkage at which the plate starts to feel the stiffer layer; the layer itself may
+      // lie up to about one plate diameter below it (the pressure bulb: under a circular load the
+      // vertical stress is still ~65 % of the surface pressure 0.5 D below the plate, ~28 % at 1 D).
+      // Top-layer thicknesses H, H + D/4, H + D/2 and H + 3D/4 (those leaving two coarse grains
+      // below) are run on the matched plate and the best one is the extension (docs/diagnosis.md).
+      // Compaction: a catalogue soil was pre-compressed by P over its bed height T, a vertical strain
+      // P / T; the bottom layer gets that strain (filled to L / (1 - P/T) and compressed to L, so it
+      // ends near the thickness asked for), the top layer its soil's strain as a whole-bed
+      // pre-compression of its thickness. Engine 1.1 gave the bottom layer the soil's P whatever its
+      // thickness, and a lower layer's own pre-compression shortens it (the top one grows by as much).
       const double two_grains = 4 * std::max(su.particle().sphere_radius_m(), sl.particle().sphere_radius_m());
+      auto strain_of = [](const v1::SimSpec& x) {
+        const double T = x.bed().top_layer_height_m();
+        return T > 0 ? std::clamp(x.bed().precompression_m() / T, 0.0, 0.9) : 0.0;
+      };
+      const double eu = strain_of(su), el = strain_of(sl);
       Ext e{"layered_bed", "", {}, {}};
-      for (double c : {0.0, 0.5, 1.0}) {
+      for (double c : {0.0, 0.25, 0.5, 0.75}) {
         const double h = H + c * t.diameter_m;
         if (c > 0 && h > top - two_grains) break;
         v1::SimSpec s = su;
         s.set_name(su.name() + "-two-layer");
         s.mutable_bed()->clear_layers();
         auto* bottom = s.mutable_bed()->add_layers();
-        bottom->set_thickness_m(top - h);
+        const double fill = (top - h) / (1 - el);
+        bottom->set_thickness_m(fill);
         *bottom->mutable_material() = sl.material();
         *bottom->mutable_particle() = sl.particle();
-        bottom->set_precompression_m(sl.bed().precompression_m());
+        bottom->set_precompression_m(fill - (top - h));
         auto* upper_layer = s.mutable_bed()->add_layers();
         upper_layer->set_thickness_m(h);
         *upper_layer->mutable_material() = su.material();
         *upper_layer->mutable_particle() = su.particle();
+        s.mutable_bed()->set_precompression_m(eu * h);
         e.candidates.push_back({fmt("two-layer bed: top %.3g m as job ", h) + std::to_string(upper->job) +
                                     ", below as job " + std::to_string(lower->job),
                                 s});

@@ -27,7 +27,7 @@ target_link_libraries(diagnose_e2e PRIVATE diagnose_synth soilsweep_spec soilswe
                       GTest::gtest_main)
 target_compile_definitions(diagnose_e2e PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(diagnose_e2e soilsweep)
-# Label `long` (not in CI) since engine 1.2: with every stage at rest the measured bed had to be
+# Label `long` (not in CI) since engine 1.2 (docs/diagnosis.md "The DEM end to end, engine 1.2"): with every stage at rest the measured bed had to be
 # redesigned (issue 16 item 1). The redesigned bed is detected as layered (exponent jump 2.34, p = 3.8e-6)
 # but the two-layer extension does not yet gain (RMSE ln p 0.385 -> 0.445 on the matched plate), so the
 # test fails its gain assertions; docs/diagnosis.md "The DEM end to end, engine 1.2". Run it with

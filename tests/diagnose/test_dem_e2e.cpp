@@ -43,13 +43,15 @@ World* g_world = nullptr;
 const std::vector<double> kPlates = {0.06, 0.08};
 const std::vector<int> kSeeds = {11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26};
 
-// The "measured" soil (engine 1.2, every stage at rest): the tiny preset with a soft 45 mm top layer
+// The "measured" soil (engine 1.2, every stage at rest): the tiny preset with a soft top layer
 // (cohesionless, friction 0.2) left loose on purpose (the bed as a whole is not pre-compressed) over a
-// 75 mm bottom layer of the preset's cohesive soil pre-compressed 0.04 m before the top is placed;
-// traced finely (0.25 mm per point) over a 0.045 m stroke. Engine 1.1's design (the whole bed
-// pre-compressed 0.02 m, the bottom 0.02 m more) owed its knee to the rebound of the released bed,
-// which loosened the top (docs/reproduction-findings.md 6): at rest it gave no layered_bed (exponent
-// jump 0.58, p = 0.06). Built here so that the analysis never sees it.
+// bottom layer of the preset's cohesive soil filled to 75 mm and pre-compressed 0.025 m (a vertical
+// strain of 1/3, that of the database's 0.04 m over 0.12 m) before the top is poured on it up to the
+// 0.12 m trim: ~50 mm of stiff soil under ~70 mm of loose soil. Traced finely (0.25 mm per point) over
+// a 0.045 m stroke. Engine 1.1's design (the whole bed pre-compressed 0.02 m, the bottom 0.02 m more)
+// owed its knee to the rebound of the released bed, which loosened the top
+// (docs/reproduction-findings.md 6): at rest it gave no layered_bed (exponent jump 0.58, p = 0.06).
+// Built here so that the analysis never sees it.
 std::string write_two_layer_spec(const std::string& path) {
   v1::SimSpec s = spec::load_sim_spec(SOILSWEEP_SOURCE_DIR "/presets/tiny.textproto");
   s.mutable_bevameter()->set_save_interval_s(0.0025);
@@ -58,7 +60,7 @@ std::string write_two_layer_spec(const std::string& path) {
   s.mutable_bed()->set_precompression_m(0);           // the top stays loose: a looser top built on purpose
   auto* bottom = s.mutable_bed()->add_layers();
   bottom->set_thickness_m(0.075);
-  bottom->set_precompression_m(0.04);
+  bottom->set_precompression_m(0.025);
   auto* top = s.mutable_bed()->add_layers();
   top->set_thickness_m(0.045);
   *top->mutable_material() = s.material();
@@ -137,16 +139,16 @@ class DemEndToEnd : public ::testing::Test {
       w.measured.push_back(f);
     }
     // The homogeneous database through the real service: 2 frictions x 2 pull-off forces x 2
-    // pre-compressions (none, the preset's 0.02 m: engine 1.2 beds are at rest, so an uncompressed bed
-    // is a looser soil, not a rebounding one) x 2 plates x 3 seeds (replicates: diagnose compares
-    // replicate means, and runs its extensions with these seeds).
+    // pre-compressions (none, and 0.04 m: a strain of 1/3 over the 0.12 m bed; engine 1.2 beds are at
+    // rest, so an uncompressed bed is a looser soil, not a rebounding one) x 2 plates x 3 seeds
+    // (replicates: diagnose compares replicate means, and runs its extensions with these seeds).
     const std::string sweep = w.dir / "homogeneous.textproto";
     test::write_file(sweep,
                      "name: \"homogeneous-tiny\"\nbase_preset: \"tiny\"\n"
                      "base { bevameter { save_interval_s: 0.0025 duration_s: 0.45 } numerics { rayleigh_fraction: 0.06 } }\n"
                      "axes { path: \"material.static_friction\" values: [\"0.2\", \"0.6\"] }\n"
                      "axes { path: \"material.eepa.pull_off_force_n\" values: [\"0\", \"-60\"] }\n"
-                     "axes { path: \"bed.precompression_m\" values: [\"0\", \"0.02\"] }\n"
+                     "axes { path: \"bed.precompression_m\" values: [\"0\", \"0.04\"] }\n"
                      "axes { path: \"bevameter.diameter_m\" values: [\"0.06\", \"0.08\"] }\n"
                      "seeds: [1, 2, 3]\n");
     w.db = w.dir / "homogeneous.db";
