@@ -4,6 +4,7 @@
 # Prints, per job, whether it finished and the largest overlap / r and 99th percentile per stage.
 #   bench/study/rerun-stopped.sh data/paper-coarse.db [OUT_DIR]
 # BUILD (default build/) holds the binary; JOBS runs at once (default 2); THREADS per run (default 1).
+# Jobs that finished (exit 0) in an earlier invocation into the same OUT_DIR are not run again.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 db=${1:?usage: rerun-stopped.sh DB [OUT_DIR]}
@@ -24,7 +25,8 @@ for key, text, err in rows:
     open(os.path.join(d, "engine-1.1-error.txt"), "w").write(err + "\n")
 print(f"{len(rows)} job(s) stopped on the overlap guard in {db}", file=sys.stderr)
 PY
-ls -d "$out"/*/ | xargs -P "$jobs" -I{} sh -c \
+# a job with an exit status of 0 from an earlier invocation is kept (the study resumes)
+for d in "$out"/*/; do [ "$(cat "${d}rc" 2>/dev/null)" = 0 ] || echo "$d"; done | xargs -r -P "$jobs" -I{} sh -c \
   "'$bin' run {}spec.textproto --quiet --out {}run --set numerics.max_overlap_fraction=0 --set numerics.threads=$threads > {}run.log 2>&1; echo \$? > {}rc"
 python3 - "$out" <<'PY'
 import json, os, sys
