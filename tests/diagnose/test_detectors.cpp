@@ -226,8 +226,9 @@ void planted(Plant plant, const std::string& id, Form form = Form::model) {
   // The extension must halve the error in at least 95 % of data sets (the design target): with 20
   // seeds a detector that meets it gives fewer than `need_gain` only once in a thousand runs.
   const int need_gain = test::min_successes(kSeeds, 0.95);
-  if (form == Form::model)
+  if (form == Form::model) {
     EXPECT_GE(t.gained, need_gain) << id << ": error drop >= 50 % in " << t.gained << "/" << kSeeds;
+  }
   report(id + " (" + form_name(form) + ")", t);
   const Measured m = measured_rate(plant, form);
   const int need = test::min_successes(kSeeds, test::rate_lower_bound(m.detected, 200));
