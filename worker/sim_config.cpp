@@ -69,6 +69,7 @@ dem::Config to_dem_config(const v1::SimSpec& s) {
   c.wall.pull_off_force_n = w.pull_off_force_n();
   c.wall.law = w.contact_law() == v1::WALL_HERTZ_MINDLIN ? dem::WallLaw::HertzMindlin : dem::WallLaw::AsParticles;
   c.coarse_graining_scale = or_default(s.coarse_graining_scale(), 1.0);
+  c.coarse_graining_keep_bond_number = s.coarse_graining_keep_bond_number();
   c.particle = particle(s.particle());
   const auto& b = s.bed();
   c.bed.box_length_x_m = b.box_length_x_m();

@@ -17,7 +17,9 @@ Reads the results of sweeps/study/coarse-graining.textproto and sweeps/study/por
    (a noisy coarse bed cannot pass by being noisy); the chosen s must pass both;
 3. the largest s for which ln p(0.05 m) and porosity pass at every (f0, pre-compression) point, and
    every smaller s passes too;
-4. the porosity-step series: porosity against f0 at each s (seed 1, pre-compression 0).
+4. the porosity-step series: porosity against f0 at each s (seed 1, pre-compression 0);
+5. if the database holds sweeps/study/coarse-graining-bond.textproto (deposition at the fine bed's Bond
+   number), its points against s = 1 of the first study by the same tests.
 
 p(0.05 m) is read from the stored curve by linear interpolation in the sinkage (the paper's zero rule:
 sinkage zero at the first save point with non-zero pressure), not from the fit.
@@ -95,14 +97,19 @@ def main():
               f"{r['err'] or ''}")
 
     main_jobs = [r for r in jobs.values() if "study-coarse-graining" in r["sweeps"] and r["state"] == "done"]
+    bond_jobs = [r for r in jobs.values() if "study-coarse-graining-bond" in r["sweeps"] and r["state"] == "done"]
     groups = defaultdict(list)
     for r in main_jobs:
         groups[(r["s"], r["f0"], r["pre"])].append(r)
     scales = sorted({k[0] for k in groups})
     points = sorted({(k[1], k[2]) for k in groups}, key=lambda t: (-t[0], t[1]))
 
-    def stats(s, f0, pre):
-        g = groups.get((s, f0, pre), [])
+    bond_groups = defaultdict(list)
+    for r in bond_jobs:
+        bond_groups[(r["s"], r["f0"], r["pre"])].append(r)
+
+    def stats(s, f0, pre, source=None):
+        g = (groups if source is None else source).get((s, f0, pre), [])
         lnp = mean_sd([math.log(r["p"]) if r["p"] and r["p"] > 0 else None for r in g])
         return dict(g=g, lnp=lnp, n=mean_sd([r["n"] for r in g]), por=mean_sd([r["porosity"] for r in g]),
                     spheres=mean_sd([r["spheres"] for r in g])[0], wall=mean_sd([r["wall"] for r in g])[0])
@@ -182,6 +189,27 @@ def main():
         ref = stats(1.0, 0.0, 0.0)["por"]
         if ref[1] is not None:
             print(f"\nSeed scatter of porosity at s = 1, f0 0, pre-compression 0: sd {ref[1]:.4f} over {ref[2]} seeds.")
+
+    if bond_groups:
+        print("\n### Deposition at the fine bed's Bond number (f0 x s^3 while the bed is built) against s = 1\n")
+        print("| s | f0, N | pre, m | seeds | p(0.05 m), kPa | porosity | d ln p | 2 SE | / sd_1 | ok | d porosity | 2 SE | / sd_1 | ok |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for (s, f0, pre) in sorted(bond_groups, key=lambda k: (k[0], -k[1], k[2])):
+            ref, st = stats(1.0, f0, pre), stats(s, f0, pre, bond_groups)
+            cells = []
+            for key in ("lnp", "por"):
+                d, se, ok = within(ref[key], st[key])
+                sd1 = ref[key][1]
+                ratio = None if d is None or not sd1 else abs(d) / sd1
+                ok = None if ok is None else (ok and ratio is not None and ratio <= 2)
+                cells.append((d, se, ratio, ok))
+            m, sd, k = st["lnp"]
+            p = None if m is None else math.exp(m) / 1e3
+            psd = None if sd is None or p is None else p * sd
+            print(f"| {s:g} | {f0:g} | {pre:g} | {k} | {fmt(p, '.1f')} +- {fmt(psd, '.1f')} | "
+                  f"{fmt(st['por'][0], '.4f')} +- {fmt(st['por'][1], '.4f')} | " + " | ".join(
+                      f"{fmt(d, '+.4f')} | {fmt(None if se is None else 2 * se, '.4f')} | {fmt(r, '.1f')} | "
+                      f"{'-' if ok is None else ('yes' if ok else 'NO')}" for d, se, r, ok in cells) + " |")
 
 
 if __name__ == "__main__":

@@ -234,6 +234,19 @@ struct Runner {
       const double region_top = std::max(li == 0 ? cfg.bed.fill_height_m : 0.0, base + need);
       if (region_top > cfg.bed.fill_height_m + 1e-12)
         spdlog::info("layer {}: insertion region raised to {:.3f} m to hold {} particles", li, region_top, count);
+      // Deposition at the fine bed's Bond number (coarse_graining_keep_bond_number): this layer's
+      // adhesion x deposition_adhesion_factor while it fills and settles, its own from the trim on.
+      const Material final_material = w.material_at(mat);
+      const double dep = cfg.deposition_adhesion_factor;
+      if (dep != 1.0) {
+        Material m = final_material;
+        m.eepa.pull_off_force_n *= dep;
+        m.eepa.surface_energy_j_m2 *= dep;
+        w.set_material(mat, m);
+        spdlog::info("layer {}: deposition at the fine bed's Bond number: pull-off force {:.4g} N while it "
+                     "fills and settles, {:.4g} N from its trim on", li, m.eepa.pull_off_force_n,
+                     final_material.eepa.pull_off_force_n);
+      }
       set_stage(Stage::Fill);
       const auto tf = Clock::now();
       const double top = insert_random(w, tmpl, mat, pt.size, count, {0, 0, base}, {Lx, Ly, region_top}, rng, 2000);
@@ -243,6 +256,7 @@ struct Runner {
       set_stage(Stage::Settle);
       const auto ts = Clock::now();
       rest("settle", static_cast<int>(li), top - base, cfg.bed.settle_max_time_s);
+      if (dep != 1.0) w.set_material(mat, final_material);
       w.sort_spatially();  // the bed has moved since the fill's order (cache locality, issue 22)
       res.settle_s += seconds_since(ts);
       if (!last) {

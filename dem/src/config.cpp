@@ -72,7 +72,9 @@ Config coarse_grained(const Config& in) {
   const double s = cg_scale(in);
   Config c = in;
   c.coarse_graining_scale = 1.0;
+  c.coarse_graining_keep_bond_number = false;
   if (s == 1.0) return c;
+  if (in.coarse_graining_keep_bond_number) c.deposition_adhesion_factor *= s;  // Bond |f0| / (m g) of the fine bed
   scale_particle(c.particle, s);
   scale_material(c.material, s);
   for (auto& l : c.bed.layers) {

@@ -27,6 +27,11 @@ int World::add_material(const Material& m) {
   return static_cast<int>(mats_.size()) - 1;
 }
 
+void World::set_material(int i, const Material& m) {
+  mats_.at(static_cast<std::size_t>(i)) = m;
+  params_dirty_ = true;
+}
+
 int World::add_template(const ClumpTemplate& t) {
   tmpls_.push_back(t);
   return static_cast<int>(tmpls_.size()) - 1;

@@ -245,5 +245,33 @@ TEST(CoarseGraining, ScalesByThakurRules) {
   EXPECT_THROW(validate(c), Error);
 }
 
+// Deposition at the fine bed's Bond number (docs/coarse-graining.md): off by default; on, the engine's
+// config carries a deposition factor s on the adhesion (f0 x s^3 while a layer is built), and the
+// f0 of the compression and penetration stays the s^2 rule's.
+TEST(CoarseGraining, KeepBondNumberScalesTheDepositionAdhesionOnly) {
+  Config c;
+  c.material.contact_law = ContactLaw::Eepa;
+  c.material.eepa.pull_off_force_n = -60;
+  c.particle.sphere_radius_m = 0.01;
+  c.particle.sphere_spacing_m = 0.01;
+  c.coarse_graining_scale = 2;
+  EXPECT_EQ(coarse_grained(c).deposition_adhesion_factor, 1.0);
+  c.coarse_graining_keep_bond_number = true;
+  const Config g = coarse_grained(c);
+  EXPECT_EQ(g.deposition_adhesion_factor, 2.0);
+  EXPECT_FALSE(g.coarse_graining_keep_bond_number);
+  EXPECT_NEAR(g.material.eepa.pull_off_force_n, -240, 1e-9);  // the s^2 rule after the trim
+  // deposition: f0 x s^2 x s = x s^3, so |f0| / (m g) is the fine bed's (m x s^3)
+  EXPECT_NEAR(g.material.eepa.pull_off_force_n * g.deposition_adhesion_factor, -60 * 8.0, 1e-9);
+  c.coarse_graining_scale = 1;
+  EXPECT_EQ(coarse_grained(c).deposition_adhesion_factor, 1.0);
+  // the spec field reaches the engine's config
+  v1::SimSpec s = tiny_spec();
+  s.set_coarse_graining_scale(2);
+  EXPECT_FALSE(worker::to_dem_config(s).coarse_graining_keep_bond_number);
+  s.set_coarse_graining_keep_bond_number(true);
+  EXPECT_EQ(coarse_grained(worker::to_dem_config(s)).deposition_adhesion_factor, 2.0);
+}
+
 }  // namespace
 }  // namespace soilsweep::dem

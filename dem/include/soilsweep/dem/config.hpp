@@ -147,6 +147,12 @@ struct Config {
   // run_bevameter runs coarse_grained(cfg): radii, spacings, skin x s, f0 x s^2, surface energy x s,
   // settle KE threshold x s^3, fixed particle counts / s^3.
   double coarse_graining_scale = 1.0;
+  // With s > 1: fill and settle each layer at the fine bed's Bond number (coarse_grained sets
+  // deposition_adhesion_factor = s: f0 and surface energy x s more while a layer is built).
+  bool coarse_graining_keep_bond_number = false;
+  // Factor on every material's f0 and surface energy while a layer fills and settles; 1 = none. Set
+  // by coarse_grained (keep the Bond number), or directly by a test.
+  double deposition_adhesion_factor = 1.0;
   Material material;
   WallMaterial wall;
   ParticleTemplate particle;

@@ -97,6 +97,10 @@ class World {
   explicit World(const WorldSettings& s);
 
   int add_material(const Material& m);         // index <= 255
+  // Replaces material i (pair and wall parameters are rebuilt before the next force pass; contact
+  // histories are kept).
+  void set_material(int i, const Material& m);
+  const Material& material_at(int i) const { return mats_.at(static_cast<std::size_t>(i)); }
   void set_wall_material(const WallMaterial& w) { wall_ = w; params_dirty_ = true; }
   int add_template(const ClumpTemplate& t);
   const ClumpTemplate& template_at(int t) const { return tmpls_[static_cast<std::size_t>(t)]; }
