@@ -138,6 +138,17 @@ def main():
         se = math.sqrt(sa * sa / na + sb * sb / nb)
         return d, se, abs(d) <= 2 * se
 
+    def compare(ref, st, key):
+        """(difference, SE, |difference| / sd_1, passes both tests) of one quantity against s = 1."""
+        d, se, ok = within(ref[key], st[key])
+        sd1 = ref[key][1]
+        ratio = None if d is None or not sd1 else abs(d) / sd1
+        return d, se, ratio, None if ok is None else (ok and ratio is not None and ratio <= 2)
+
+    def cells_text(cells):
+        return " | ".join(f"{fmt(d, '+.4f')} | {fmt(None if se is None else 2 * se, '.4f')} | {fmt(r, '.1f')} | "
+                          f"{'-' if ok is None else ('yes' if ok else 'NO')}" for d, se, r, ok in cells)
+
     print("\n### Each s against s = 1: difference of seed means, and 2 standard errors of the difference\n")
     print("| s | f0, N | pre, m | d ln p(0.05 m) | 2 SE | / sd_1 | ok | d n | 2 SE | / sd_1 | ok | d porosity | 2 SE | / sd_1 | ok |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -151,18 +162,10 @@ def main():
             if not ref["g"] or not st["g"]:
                 all_ok = False
                 continue
-            cells = []
-            for key in ("lnp", "n", "por"):
-                d, se, ok = within(ref[key], st[key])
-                sd1 = ref[key][1]
-                ratio = None if d is None or not sd1 else abs(d) / sd1
-                ok = None if ok is None else (ok and ratio is not None and ratio <= 2)
-                cells.append((d, se, ratio, ok))
-                if key != "n" and ok is not True:
-                    all_ok = False
-            print(f"| {s:g} | {f0:g} | {pre:g} | " + " | ".join(
-                f"{fmt(d, '+.4f')} | {fmt(None if se is None else 2 * se, '.4f')} | {fmt(r, '.1f')} | "
-                f"{'-' if ok is None else ('yes' if ok else 'NO')}" for d, se, r, ok in cells) + " |")
+            cells = [compare(ref, st, key) for key in ("lnp", "n", "por")]
+            if cells[0][3] is not True or cells[2][3] is not True:  # n is reported, not judged
+                all_ok = False
+            print(f"| {s:g} | {f0:g} | {pre:g} | " + cells_text(cells) + " |")
         passes[s] = all_ok
     chosen = 1.0
     for s in sorted(passes):
@@ -196,20 +199,12 @@ def main():
         print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for (s, f0, pre) in sorted(bond_groups, key=lambda k: (k[0], -k[1], k[2])):
             ref, st = stats(1.0, f0, pre), stats(s, f0, pre, bond_groups)
-            cells = []
-            for key in ("lnp", "por"):
-                d, se, ok = within(ref[key], st[key])
-                sd1 = ref[key][1]
-                ratio = None if d is None or not sd1 else abs(d) / sd1
-                ok = None if ok is None else (ok and ratio is not None and ratio <= 2)
-                cells.append((d, se, ratio, ok))
+            cells = [compare(ref, st, key) for key in ("lnp", "por")]
             m, sd, k = st["lnp"]
             p = None if m is None else math.exp(m) / 1e3
             psd = None if sd is None or p is None else p * sd
             print(f"| {s:g} | {f0:g} | {pre:g} | {k} | {fmt(p, '.1f')} +- {fmt(psd, '.1f')} | "
-                  f"{fmt(st['por'][0], '.4f')} +- {fmt(st['por'][1], '.4f')} | " + " | ".join(
-                      f"{fmt(d, '+.4f')} | {fmt(None if se is None else 2 * se, '.4f')} | {fmt(r, '.1f')} | "
-                      f"{'-' if ok is None else ('yes' if ok else 'NO')}" for d, se, r, ok in cells) + " |")
+                  f"{fmt(st['por'][0], '.4f')} +- {fmt(st['por'][1], '.4f')} | " + cells_text(cells) + " |")
 
 
 if __name__ == "__main__":
