@@ -24,3 +24,9 @@ add_executable(fit_coverage fit_coverage.cpp)
 target_include_directories(fit_coverage PRIVATE ${PROJECT_SOURCE_DIR}/tests/fitting)
 target_link_libraries(fit_coverage PRIVATE soilsweep_fitting soilsweep_flags)
 target_compile_definitions(fit_coverage PRIVATE SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/data/shared")
+
+# What one paper-fidelity job costs on this machine (issue 22 item 6; bench/README.md "paper-job").
+add_executable(paper_job paper_job.cpp)
+target_link_libraries(paper_job PRIVATE soilsweep_dem soilsweep_simconfig soilsweep_spec soilsweep_fitting
+                      soilsweep_worker soilsweep_flags spdlog::spdlog)
+target_compile_definitions(paper_job PRIVATE SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -18,3 +18,7 @@ target_link_libraries(soilsweep_dem PUBLIC OpenMP::OpenMP_CXX PRIVATE soilsweep_
 # The force loop is the hot path: let the compiler contract multiply-adds (still deterministic
 # for a given binary and thread count).
 target_compile_options(soilsweep_dem PRIVATE $<$<CONFIG:Release>:-O3>)
+# The batched contact loop (forces.cpp, pair_forces_batched) vectorises only when sqrt need not set
+# errno and a masked division may be speculated: neither flag changes a computed value (no
+# reassociation, no contraction beyond the target's default), so the results stay bit-identical.
+set_source_files_properties(src/forces.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -2,8 +2,11 @@
 // the `coarse` preset on a scaled bed, at a given plate speed and time-step fraction, fitted to
 // p = k z^n (paper Eq. 5). Prints one tab-separated line:
 //   speed_m_s fraction seed dt_s k n k_se n_se r2 porosity porosity_se inertial_number p_end_pa
-//   sinkage_m spheres steps sphere_steps wall_s
+//   sinkage_m spheres steps sphere_steps wall_s diameter_m penetration_sphere_steps
 //   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T] [--fixed-bed DIR]
+//                 [--preset NAME] [--diameter D]
+// --preset: the preset to scale (default coarse); --diameter: the plate diameter in m after scaling
+// (default: the preset's, scaled). The fixed bed does not depend on the plate, so two plates share it.
 // --fixed-bed DIR: the bed (fill, settle, pre-compression) is prepared once at 6 % of the Rayleigh
 // time and kept in DIR (bed reuse); every run then starts from that same bed and only the
 // penetration runs at --fraction (numerics.penetration_rayleigh_fraction) and --speed.
@@ -61,7 +64,8 @@ int main(int argc, char** argv) {
   double speed = 0.1, fraction = 0.15, scale = 0.6;
   int threads = 1;
   std::uint64_t seed = 1;
-  std::string fixed_bed;
+  std::string fixed_bed, preset = "coarse";
+  double diameter = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -71,11 +75,13 @@ int main(int argc, char** argv) {
     else if (k == "--scale") scale = std::atof(v);
     else if (k == "--threads") threads = std::atoi(v);
     else if (k == "--fixed-bed") fixed_bed = v;
+    else if (k == "--preset") preset = v;
+    else if (k == "--diameter") diameter = std::atof(v);
     else { std::fprintf(stderr, "speedup_study: unknown option %s\n", k.c_str()); return 2; }
   }
   try {
     setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
-    dem::Config c = worker::to_dem_config(spec::load_sim_spec("coarse"));
+    dem::Config c = worker::to_dem_config(spec::load_sim_spec(preset));
     const double travel = c.bevameter.speed_m_s * c.bevameter.duration_s * scale;  // sinkage budget, m
     c.bed.box_length_x_m *= scale;
     c.bed.box_length_y_m *= scale;
@@ -83,18 +89,14 @@ int main(int argc, char** argv) {
     c.bed.fill_height_m *= scale;
     c.bed.top_layer_height_m *= scale;
     c.bed.precompression_m *= scale;
-    c.bevameter.diameter_m *= scale;
+    c.bevameter.diameter_m = diameter > 0 ? diameter : c.bevameter.diameter_m * scale;
     c.bevameter.speed_m_s = speed;
     c.bevameter.duration_s = travel / speed;
     c.numerics.time_step_s = 0;
     c.numerics.rayleigh_fraction = fraction;
     c.numerics.seed = seed;
     c.numerics.threads = threads;
-    // The paper's soft material (G = 5e6 Pa) with r = 0.02 m clumps reaches overlaps of ~50 % of the
-    // radius in the fill impacts and under the pre-compression plate at every time-step fraction
-    // (6 % included), which trips the engine's default blow-up guard (0.5); the guard, not the
-    // physics, is relaxed here.
-    c.numerics.max_overlap_fraction = 0.9;
+    // Engine 1.2: the preset's instability bound applies (PHYSICS.md 3.8; engine 1.1 studies set 0.9 here).
     dem::Control ctl;
     std::unique_ptr<DirStore> store;
     dem::BedReuse reuse;
@@ -102,7 +104,7 @@ int main(int argc, char** argv) {
       c.numerics.rayleigh_fraction = 0.06;  // the bed's step, the same for every run
       c.numerics.penetration_rayleigh_fraction = fraction;
       store = std::make_unique<DirStore>(fixed_bed);
-      const std::string key = "study-seed" + std::to_string(seed) + "-scale" + std::to_string(scale) + "-threads" +
+      const std::string key = "study-" + preset + "-seed" + std::to_string(seed) + "-scale" + std::to_string(scale) + "-threads" +
                               std::to_string(threads);
       reuse.store = store.get();
       reuse.settled_key = key + "-settled";
@@ -122,15 +124,18 @@ int main(int argc, char** argv) {
     }
     pend /= std::max(nend, 1);
     const fitting::PowerFit f = fitting::fit_bernstein(z, p);
+    double pen_ss = 0;  // sphere-steps of the plate stage alone (what the speed and fraction change)
+    for (const auto& st : r.stages)
+      if (st.name == "penetrate") pen_ss += static_cast<double>(st.steps) * static_cast<double>(r.spheres);
     const dem::ClumpTemplate t = dem::make_template(c.particle.shape, c.particle.sphere_radius_m,
                                                     c.particle.sphere_spacing_m, c.material.density_kg_m3);
     const double d = std::cbrt(6 * t.volume_m3 / std::numbers::pi);
     const double inertial = (speed / c.bevameter.diameter_m) * d / std::sqrt(std::max(pend, 1e-9) / c.material.density_kg_m3);
-    std::printf("%g\t%g\t%llu\t%.4g\t%.6g\t%.5f\t%.4g\t%.4f\t%.4f\t%.5f\t%.5f\t%.3g\t%.5g\t%.4f\t%lld\t%lld\t%.4g\t%.1f\n",
+    std::printf("%g\t%g\t%llu\t%.4g\t%.6g\t%.5f\t%.4g\t%.4f\t%.4f\t%.5f\t%.5f\t%.3g\t%.5g\t%.4f\t%lld\t%lld\t%.4g\t%.1f\t%g\t%.4g\n",
                 speed, fraction, static_cast<unsigned long long>(seed), r.dt_s, f.ok ? f.k : NAN, f.ok ? f.n : NAN,
                 f.k_se, f.n_se, f.r2, r.porosity, r.porosity_stderr, inertial, pend, zmax,
                 static_cast<long long>(r.spheres), static_cast<long long>(r.steps),
-                static_cast<double>(r.spheres) * static_cast<double>(r.steps), r.wall_s);
+                static_cast<double>(r.spheres) * static_cast<double>(r.steps), r.wall_s, c.bevameter.diameter_m, pen_ss);
     return f.ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "speedup_study: %s\n", e.what());

@@ -120,6 +120,7 @@ void World::save_state(std::string& out) const {
 }
 
 void World::load_state(const std::string& in, const std::string& what) {
+  max_row_ = kBatch + 1;  // the restored list's rows are not measured: unbatched until the next build
   if (in.size() < sizeof kMagic + 16 || std::memcmp(in.data(), kMagic, sizeof kMagic) != 0)
     throw Error(what + ": not a soilsweep checkpoint (expected the SSWCKPT2 header)");
   std::uint64_t n = 0, h = 0;

@@ -1,4 +1,7 @@
-// The force loops. One instantiation per (law, periodic, rolling) is chosen once per step; the
+// The force loops. With one material and a law of the batched registry (Hertz-Mindlin; EEPA at
+// n = 1.5 without surface energy: every preset) on an AVX2 CPU, pair_forces_batched runs the contact
+// laws as one vectorised loop per block of rows, with the same results bit for bit; otherwise
+// pair_forces. One instantiation per (law, periodic, rolling) is chosen once per step; the
 // loops run over a fixed partition of the spheres per thread (contiguous rows, balanced by
 // entries); a thread writes only its own spheres' accumulators and buffers what it owes a later
 // thread's sphere, applied by the owner in thread and entry order: results are bit-identical for
@@ -163,6 +166,240 @@ void World::pair_forces(int tid) {
   tcont_[static_cast<std::size_t>(tid)] = ncont;
 }
 
+namespace {
+
+// Phase (2) of pair_forces_batched: the contact law of n batched entries, one independent iteration
+// each, which the compiler vectorises (-fopt-info-vec reports "loop vectorized" for this loop).
+// On x86-64 the batched loop is compiled for AVX2 (4 doubles per operation; FMA is a separate target
+// flag and stays off, so no multiply-add is contracted: the same bits as the unbatched loop) and runs
+// where the CPU has it (batching pays only with 4 lanes: with SSE2's 2 the gather and scatter phases
+// cost more than the vector arithmetic saves, and the unbatched loop is used).
+#if defined(__x86_64__) && !defined(__AVX2__)
+#define SOILSWEEP_BATCH_TARGET [[gnu::target("avx2")]]
+#else
+#define SOILSWEEP_BATCH_TARGET
+#endif
+
+// Contact laws as compile-time slots for the batched loop: a law type gives its history size and
+// its force; one kernel is instantiated per row of the table in batched_kernel().
+struct HmLaw {
+  static constexpr int H = 3;
+  static double force(const PairParams& p, double* h, const ContactGeom& g, double dt, V3& F) {
+    return contact_force<ContactLaw::HertzMindlin>(p, h, g, dt, F);
+  }
+};
+template <NormalDamping Dm, TangentialStiffness Tg, CoulombLimit Cl>
+struct Eepa15Law {
+  static constexpr int H = 5;
+  static double force(const PairParams& p, double* h, const ContactGeom& g, double dt, V3& F) {
+    return contact_force_eepa15<Dm, Tg, Cl>(p, h, g, dt, F);
+  }
+};
+
+template <class Law>
+SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairParams& P0, int n, double dt) {
+  constexpr int H = Law::H;
+  const PairParams P = P0;
+  for (int c = 0; c < n; ++c) {
+    const double dist = std::sqrt(B.d2[c]), inv = 1.0 / dist, rs = B.ri[c] + B.rj[c];
+    ContactGeom g;
+    g.n = {B.dx[c] * inv, B.dy[c] * inv, B.dz[c] * inv};
+    g.delta = rs - dist;
+    g.ri = B.ri[c];
+    g.rj = B.rj[c];
+    g.rstar = B.ri[c] * B.rj[c] / rs;
+    g.mstar = B.mi[c] * B.mj[c] / (B.mi[c] + B.mj[c]);
+    const double ai = B.ri[c] - 0.5 * g.delta, aj = B.rj[c] - 0.5 * g.delta;
+    const V3 wsum{ai * B.wix[c] + aj * B.wjx[c], ai * B.wiy[c] + aj * B.wjy[c], ai * B.wiz[c] + aj * B.wjz[c]};
+    g.vrel = V3{B.vx[c], B.vy[c], B.vz[c]} - cross(wsum, g.n);
+    double h[5] = {B.h[0][c], B.h[1][c], B.h[2][c], 0, 0};
+    if constexpr (H == 5) h[3] = B.h[3][c], h[4] = B.h[4][c];
+    V3 F;
+    B.fn[c] = Law::force(P, h, g, dt, F);
+    B.h[0][c] = h[0]; B.h[1][c] = h[1]; B.h[2][c] = h[2];
+    if constexpr (H == 5) B.h[3][c] = h[3], B.h[4][c] = h[4];
+    B.fx[c] = F.x; B.fy[c] = F.y; B.fz[c] = F.z;
+    B.nx[c] = g.n.x; B.ny[c] = g.n.y; B.nz[c] = g.n.z;
+    B.ai[c] = ai; B.aj[c] = aj;
+    B.ovf[c] = g.delta / std::min(B.ri[c], B.rj[c]);
+  }
+}
+
+// The registry: the batched kernel for a law and its pair parameters, or nullptr where the law has
+// none (EEPA with n != 1.5, surface energy or a user k1: the unbatched loop, which has every case).
+ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p) {
+  if (law == ContactLaw::HertzMindlin) return &contact_laws<HmLaw>;
+  if (!eepa15_family(p)) return nullptr;
+  using D = NormalDamping;
+  using T = TangentialStiffness;
+  using C = CoulombLimit;
+  struct Row {
+    D d;
+    T t;
+    C c;
+    ContactLawsFn f;
+  };
+  static const Row rows[] = {
+      {D::HmStiffness, T::ZetaTangent, C::TotalNormal, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaTangent, C::TotalNormal>>},
+      {D::HmStiffness, T::ZetaTangent, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaTangent, C::ExcludingPullOff>>},
+      {D::HmStiffness, T::ZetaSecant, C::TotalNormal, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaSecant, C::TotalNormal>>},
+      {D::HmStiffness, T::ZetaSecant, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaSecant, C::ExcludingPullOff>>},
+      {D::HmStiffness, T::Mindlin, C::TotalNormal, &contact_laws<Eepa15Law<D::HmStiffness, T::Mindlin, C::TotalNormal>>},
+      {D::HmStiffness, T::Mindlin, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::HmStiffness, T::Mindlin, C::ExcludingPullOff>>},
+      {D::ConstantK1, T::ZetaTangent, C::TotalNormal, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaTangent, C::TotalNormal>>},
+      {D::ConstantK1, T::ZetaTangent, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaTangent, C::ExcludingPullOff>>},
+      {D::ConstantK1, T::ZetaSecant, C::TotalNormal, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaSecant, C::TotalNormal>>},
+      {D::ConstantK1, T::ZetaSecant, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaSecant, C::ExcludingPullOff>>},
+      {D::ConstantK1, T::Mindlin, C::TotalNormal, &contact_laws<Eepa15Law<D::ConstantK1, T::Mindlin, C::TotalNormal>>},
+      {D::ConstantK1, T::Mindlin, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::ConstantK1, T::Mindlin, C::ExcludingPullOff>>},
+  };
+  for (const Row& r : rows)
+    if (r.d == p.damping && r.t == p.tangential && r.c == p.coulomb) return r.f;
+  return nullptr;
+}
+
+// Whether the batched loop runs here: an AVX2 CPU (or a build for one).
+bool batching_pays() {
+#if defined(__AVX2__)
+  return true;
+#elif defined(__x86_64__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+#else
+  return false;
+#endif
+}
+
+}  // namespace
+
+// Three phases per block of rows: (1) the distance tests of the rows' entries (separations end their
+// contact as in pair_forces), the touching ones gathered into the thread's ContactBatch; (2) the
+// contact law of every batched entry in one loop over arrays, which the compiler vectorises (the
+// material is uniform: one parameter set); (3) the accumulation, entry by entry in list order, the
+// same additions as pair_forces: the results are bit-identical to it.
+template <ContactLaw L, bool Periodic, bool Rolling>
+SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn kernel) {
+  constexpr int H = history_size<L>();
+  SphereAcc* acc = acc_.data();
+  double* accm = Rolling ? accm_.data() : nullptr;
+  std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
+  remote.clear();
+  const SpherePos* pos = pos_.data();
+  const SphereKin* kin = kin_.data();
+  const V3* off = off_.data();
+  const int* pj = pj_.data();
+  const int* row = row_.data();
+  std::uint8_t* pact = pact_.data();
+  double* ph = ph_.data();
+  const PairParams P = pp_[0];
+  const double dt = s_.dt;
+  double shx[25], shy[25];
+  for (int c = 0; c < 25; ++c) {
+    shx[c] = (c % 5 - 2) * s_.period_x;
+    shy[c] = (c / 5 - 2) * s_.period_y;
+  }
+  ContactBatch& B = batch_[static_cast<std::size_t>(tid)];
+  double maxov = 0;
+  int maxs = -1;
+  std::int64_t ncont = 0;
+  constexpr int kPrefetch = 6;
+  const int np = std::max(1, row_.empty() ? 1 : row_.back());
+  const int i0 = row_split_[static_cast<std::size_t>(tid)], i1 = row_split_[static_cast<std::size_t>(tid) + 1];
+  for (int ib = i0; ib < i1;) {
+    // (1) rows ib..ie: at most kBatch entries (a longer row is a block of its own, in pieces of kBatch)
+    int ie = ib, n = 0;
+    while (ie < i1 && row[ie + 1] - row[ie] <= kBatch - n) {
+      const SpherePos& a = pos[ie];
+      for (int k = row[ie]; k < row[ie + 1]; ++k) {
+        const int j = pj[k];
+        const int jp = pj[std::min(k + kPrefetch, np - 1)];
+        __builtin_prefetch(&pos[jp]);
+        __builtin_prefetch(&kin[jp]);
+        const SpherePos& b = pos[j];
+        double dx = a.x - b.x, dy = a.y - b.y;
+        const double dz = a.z - b.z;
+        if constexpr (Periodic) {
+          const int c = pimg_[static_cast<std::size_t>(k)];
+          dx -= shx[c];
+          dy -= shy[c];
+        }
+        const double d2 = dx * dx + dy * dy + dz * dz, rs = a.r + b.r;
+        if (d2 >= rs * rs) {
+          if (pact[k]) {  // separation: the contact and its history end (PHYSICS.md 3.5, 14#9)
+            pact[k] = 0;
+            double* h = ph + static_cast<std::size_t>(k) * H;
+            for (int q = 0; q < H; ++q) h[q] = 0;
+          }
+          continue;
+        }
+        pact[k] = 1;
+        B.k[n] = k; B.i[n] = ie; B.j[n] = j;
+        B.dx[n] = dx; B.dy[n] = dy; B.dz[n] = dz; B.d2[n] = d2; B.ri[n] = a.r; B.rj[n] = b.r;
+        ++n;
+      }
+      ++ie;
+    }
+    if (ie == ib && ib < i1) {  // a row longer than a batch (compute_forces then takes pair_forces)
+      throw Error("pair list row of " + std::to_string(row[ib + 1] - row[ib]) + " entries exceeds the contact batch (" +
+                  std::to_string(kBatch) + ")");
+    }
+    ncont += n;
+    // gather the touching entries' velocities and histories
+    for (int c = 0; c < n; ++c) {
+      const SphereKin& ka = kin[B.i[c]];
+      const SphereKin& kb = kin[B.j[c]];
+      B.mi[c] = ka.m; B.mj[c] = kb.m;
+      B.vx[c] = ka.vx - kb.vx; B.vy[c] = ka.vy - kb.vy; B.vz[c] = ka.vz - kb.vz;
+      B.wix[c] = ka.wx; B.wiy[c] = ka.wy; B.wiz[c] = ka.wz;
+      B.wjx[c] = kb.wx; B.wjy[c] = kb.wy; B.wjz[c] = kb.wz;
+      const double* h = ph + static_cast<std::size_t>(B.k[c]) * H;
+      for (int q = 0; q < H; ++q) B.h[q][c] = h[q];
+    }
+    // (2) the contact law, vectorised over the batch by the compiler (the arithmetic of pair_forces,
+    // operation by operation; `#pragma omp simd` would keep GCC 12 from it: its lane arrays for the
+    // local structs have no vector type)
+    kernel(B, P, n, dt);
+    // (3) histories back; forces and torques added in entry order, as pair_forces adds them
+    int c = 0;
+    for (int i = ib; i < ie; ++i) {
+      double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
+      for (; c < n && B.i[c] == i; ++c) {
+        const int j = B.j[c];
+        double* h = ph + static_cast<std::size_t>(B.k[c]) * H;
+        for (int q = 0; q < H; ++q) h[q] = B.h[q][c];
+        if (B.ovf[c] > maxov) { maxov = B.ovf[c]; maxs = i; }
+        const V3 n{B.nx[c], B.ny[c], B.nz[c]}, F{B.fx[c], B.fy[c], B.fz[c]};
+        const double ai = B.ai[c], aj = B.aj[c];
+        const V3 nxF = cross(n, F);
+        fx += F.x; fy += F.y; fz += F.z;
+        tx -= ai * nxF.x; ty -= ai * nxF.y; tz -= ai * nxF.z;
+        double mrj = 0;
+        if constexpr (Rolling) {
+          const double mu_r = P.mu_r * B.fn[c];
+          const V3 oa = off[i], ob = off[j];
+          mr += mu_r * norm(V3{oa.x - ai * n.x, oa.y - ai * n.y, oa.z - ai * n.z});
+          mrj = mu_r * norm(V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
+        }
+        if (j < i1) {
+          SphereAcc& Bj = acc[j];
+          Bj.fx -= F.x; Bj.fy -= F.y; Bj.fz -= F.z;
+          Bj.tx -= aj * nxF.x; Bj.ty -= aj * nxF.y; Bj.tz -= aj * nxF.z;
+          if constexpr (Rolling) accm[j] += mrj;
+        } else {
+          remote.push_back({j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj});
+        }
+      }
+      SphereAcc& A = acc[i];
+      A.fx += fx; A.fy += fy; A.fz += fz; A.tx += tx; A.ty += ty; A.tz += tz;
+      if constexpr (Rolling) accm[i] += mr;
+    }
+    ib = ie;
+  }
+  tmax_[static_cast<std::size_t>(tid)] = maxov;
+  tmax_sphere_[static_cast<std::size_t>(tid)] = maxs;
+  tcont_[static_cast<std::size_t>(tid)] = ncont;
+}
+
 template <ContactLaw L, bool Rolling>
 void World::wall_forces(int tid) {
   constexpr int H = history_size<L>();
@@ -220,6 +457,8 @@ void World::wall_forces(int tid) {
   twcont_[static_cast<std::size_t>(tid)] = ncont;
 }
 
+bool World::batching_supported() { return batching_pays(); }
+
 void World::compute_forces() {
   if (params_dirty_) update_params();
   if (need_rebuild_) {
@@ -243,6 +482,11 @@ void World::compute_forces() {
   tcont_.assign(static_cast<std::size_t>(T), 0);
   twcont_.assign(static_cast<std::size_t>(T), 0);
   const bool periodic = s_.periodic_x || s_.periodic_y;
+  // the batched loop: one material, rows no longer than a batch (checked at the list build)
+  const ContactLawsFn kernel =
+      mats_.size() == 1 && batching_ && max_row_ <= kBatch && batching_pays() ? batched_kernel(s_.law, pp_[0]) : nullptr;
+  if (kernel && batch_.size() < static_cast<std::size_t>(T)) batch_.resize(static_cast<std::size_t>(T));
+  stats_.batched = kernel != nullptr;
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();
@@ -253,7 +497,17 @@ void World::compute_forces() {
         if (rolling) accm_[static_cast<std::size_t>(s)] = 0;
       }
     }
-    if (s_.law == ContactLaw::Eepa) {
+    if (kernel && s_.law == ContactLaw::Eepa) {
+      constexpr ContactLaw E = ContactLaw::Eepa;
+      if (periodic) rolling ? pair_forces_batched<E, true, true>(t, kernel) : pair_forces_batched<E, true, false>(t, kernel);
+      else rolling ? pair_forces_batched<E, false, true>(t, kernel) : pair_forces_batched<E, false, false>(t, kernel);
+      rolling ? wall_forces<E, true>(t) : wall_forces<E, false>(t);
+    } else if (kernel) {
+      constexpr ContactLaw M = ContactLaw::HertzMindlin;
+      if (periodic) rolling ? pair_forces_batched<M, true, true>(t, kernel) : pair_forces_batched<M, true, false>(t, kernel);
+      else rolling ? pair_forces_batched<M, false, true>(t, kernel) : pair_forces_batched<M, false, false>(t, kernel);
+      rolling ? wall_forces<M, true>(t) : wall_forces<M, false>(t);
+    } else if (s_.law == ContactLaw::Eepa) {
       if (periodic) rolling ? pair_forces<ContactLaw::Eepa, true, true>(t) : pair_forces<ContactLaw::Eepa, true, false>(t);
       else rolling ? pair_forces<ContactLaw::Eepa, false, true>(t) : pair_forces<ContactLaw::Eepa, false, false>(t);
       rolling ? wall_forces<ContactLaw::Eepa, true>(t) : wall_forces<ContactLaw::Eepa, false>(t);

@@ -238,6 +238,8 @@ void World::build_lists() {
     wall_split_[static_cast<std::size_t>(t)] =
         static_cast<int>(std::lower_bound(wi_.begin(), wi_.end(), row_split_[static_cast<std::size_t>(t)]) - wi_.begin());
 
+  max_row_ = 0;
+  for (std::size_t i = 0; i < ns; ++i) max_row_ = std::max(max_row_, row_[i + 1] - row_[i]);
   for (std::size_t i = 0; i < ns; ++i) xbuild_[i] = {pos_[i].x, pos_[i].y, pos_[i].z};
   for (std::size_t g = 0; g < geoms_.size(); ++g) gbuild_[g] = geoms_[g].point;
   need_rebuild_ = false;
@@ -286,6 +288,7 @@ void World::transfer_history() {
 // Renumbers the spheres of the current lists (removed: -1); only active contacts are kept.
 // The result is left in the current lists, sorted by the new keys, for the next rebuild's transfer.
 void World::remap_spheres(const std::vector<int>& o2n, std::size_t new_count) {
+  max_row_ = kBatch + 1;  // rows change: unbatched until the next build
   const int H = s_.law == ContactLaw::Eepa ? 5 : 3;
   const auto uH = static_cast<std::size_t>(H);
   struct E { int i, j; std::size_t src; bool swapped; };

@@ -6,6 +6,7 @@ add_executable(test_dem
   bed_reuse_test.cpp
   procedure_test.cpp
   reference_test.cpp
+  batched_test.cpp
 )
 target_link_libraries(test_dem PRIVATE soilsweep_dem soilsweep_simconfig soilsweep_spec soilsweep_flags
                       GTest::gtest_main)

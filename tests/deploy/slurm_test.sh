@@ -99,7 +99,7 @@ client_keys() {  # client options for the run directory RUN (keys in RUN/keys, o
   [ -d "$1/keys" ] && echo "--curve-secret $1/keys/client.key_secret --curve-server-key $1/keys/scheduler.key"
 }
 sweep_of() { case $1 in "$work"/C*) echo tiny-16 ;; *) echo tiny ;; esac; }  # sweep_of RUN: its sweep's name
-jobs_of() { case $1 in "$work"/C*) echo 16 ;; *) echo 8 ;; esac; }         # jobs_of RUN: its sweep's job count
+jobs_of() { case $1 in "$work"/[BC]*) echo 16 ;; *) echo 8 ;; esac; }      # jobs_of RUN: its sweep's job count
 sched_status() {  # sched_status RUN [--json]: the running scheduler's status (via scheduler.host)
   local ep
   ep=$(awk '$1 == "client" {print $2}' "$1/scheduler.host" 2>/dev/null) || return 1
@@ -114,10 +114,10 @@ results() {  # "results distinct-jobs jobs done-jobs leased-jobs" in RUN's share
     (SELECT count(*) FROM jobs), (SELECT count(*) FROM jobs WHERE state = 'done'),
     (SELECT count(*) FROM jobs WHERE state = 'leased')" 2>/dev/null | tr '|' ' ' || true
 }
-unfinished_kept() {  # unfinished_kept "R D J DONE LEASED" MIN: MIN..7 results, one per done job, none leased
-  local n d j dn l
+unfinished_kept() {  # unfinished_kept "R D J DONE LEASED" MIN [JOBS]: MIN..JOBS-1 results, one per done job, none leased
+  local n d j dn l jobs=${3:-8}
   read -r n d j dn l <<<"$1"
-  [ "$n" -ge "$2" ] && [ "$n" -le 7 ] && [ "$d" = "$n" ] && [ "$dn" = "$n" ] && [ "$j" = 8 ] && [ "$l" = 0 ]
+  [ "$n" -ge "$2" ] && [ "$n" -lt "$jobs" ] && [ "$d" = "$n" ] && [ "$dn" = "$n" ] && [ "$j" = "$jobs" ] && [ "$l" = 0 ]
 }
 expect_state() {  # expect_state JOBID WHAT PATTERN: the job's "STATE EXIT:SIG" matches PATTERN
   local s
@@ -150,9 +150,9 @@ expect_clean() {  # expect_clean WHAT RUN JOBID...: nothing left behind once tho
   wait_for "$SETTLE_S" "$what: nothing left behind" no_left_behind "$@" || left=$(left_behind "$@")
   if [ -z "$left" ]; then ok "$what: no process or port left behind"; else fail "$what: left behind: $left"; fi
 }
-submit_sweep() {  # submit_sweep RUN_DIR SBATCH_ARGS...: job id of the one-allocation form
+submit_sweep() {  # submit_sweep RUN_DIR SBATCH_ARGS...: job id of the one-allocation form (sweep: $SWEEP, default tiny)
   (cd "$1" && sbatch --parsable --output="$1/job-%j.out" "${@:2}" "$src/deploy/slurm/soilsweep-sweep.sbatch" \
-    "$src/sweeps/tiny.textproto")
+    "${SWEEP:-$src/sweeps/tiny.textproto}")
 }
 submit_array() {  # submit_array RUN_DIR SWEEP_FILE SBATCH_ARGS...: job id of the array form
   (cd "$1" && sbatch --parsable --output="$1/job-%A_%a.out" "${@:3}" "$src/deploy/slurm/soilsweep-array.sbatch" "$2")
@@ -186,8 +186,9 @@ mkdir -p "$work/A" "$work/B" "$work/C"
 (cd "$work/A" && "$src/deploy/slurm/make-keys.sh" soilsweep-run/keys "$bin" >/dev/null)
 a1=$(submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
 # B: no keys, one worker, a one-minute limit whose warning (B:TERM when 59 s are left) comes at
-# slurmctld's next time-limit check, within its 30 s period: mid-sweep (one worker needs longer)
-b1=$(SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=1 --cpus-per-task=1 --time=1 \
+# slurmctld's next time-limit check, within its 30 s period: mid-sweep (one worker needs longer: the
+# 16 jobs of tiny-16, ~45 s of one core with engine 1.2's batched force loop; the 8 of tiny ended first)
+b1=$(SWEEP=$here/tiny-16.textproto SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=1 --cpus-per-task=1 --time=1 \
   --signal=B:TERM@59)
 # C: an array of 4 one-CPU tasks with keys of its own
 "$src/deploy/slurm/make-keys.sh" "$work/C/keys" "$bin" >/dev/null
@@ -257,12 +258,12 @@ fi
 wait_end "$b1"
 expect_state "$b1" "B (b) time limit mid-job" "FAILED 3:0|TIMEOUT 0:[0-9]+"
 r=$(results "$work/B")
-unfinished_kept "$r" 0 && ok "B: '$r': handed back, kept" \
+unfinished_kept "$r" 0 16 && ok "B: '$r': handed back, kept" \
   || fail "B: after the time limit (results distinct jobs done leased): '$r'"
 grep -q "scheduler on $node: workers tcp://127.0.0.1:" "$work/B/job-$b1.out" \
   && ok "B: without keys the workers connect to 127.0.0.1" || fail "B: $(grep 'scheduler on' "$work/B/job-$b1.out")"
 expect_clean "B after the time limit" "$work/B" "$b1"
-b2=$(SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=2 --cpus-per-task=1)
+b2=$(SWEEP=$here/tiny-16.textproto SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=2 --cpus-per-task=1)
 
 wait_end "$a2" "$b2" "${c}_0" "${c}_1" "${c}_2" "${c}_3"
 wait "$a_killer" || true

@@ -113,6 +113,69 @@ struct ContactGeom {
   V3 vrel;
 };
 
+// The tangential spring with its Coulomb limit and the total force, shared by every normal law:
+// integrate, project into the current tangent plane, cap on the cone (PHYSICS.md 4). Written with
+// selects (each value that of the if/else it replaced) so that a loop over contacts vectorises.
+inline void tangential_and_total(const PairParams& p, double* h, const ContactGeom& g, V3 vt, double kt, double ct,
+                                 double fn, double fn_limit, double dt, V3& F) {
+  V3 xi{h[0] + vt.x * dt, h[1] + vt.y * dt, h[2] + vt.z * dt};
+  xi -= dot(xi, g.n) * g.n;
+  V3 ft = -kt * xi;
+  const double ft2 = dot(ft, ft), lim = p.mu_s * fn_limit;
+  // sliding: on the Coulomb cone, no damping, spring kept on the cone
+  const bool slide = ft2 > lim * lim;
+  const double s = slide ? lim / std::sqrt(ft2) : 1.0;
+  const V3 fs = s * ft, fd = ft - ct * vt;
+  ft = {slide ? fs.x : fd.x, slide ? fs.y : fd.y, slide ? fs.z : fd.z};
+  h[0] = slide ? s * xi.x : xi.x;
+  h[1] = slide ? s * xi.y : xi.y;
+  h[2] = slide ? s * xi.z : xi.z;
+  F = fn * g.n + ft;
+}
+
+// The paper's EEPA family (slope exponent 1.5, no surface energy, k1 from E*): the sub-models are
+// compile-time slots (damping Dm, tangential stiffness Tg, Coulomb limit Cl) and the hysteresis is
+// written with selects, so there is no branch per contact and a loop over contacts vectorises. The
+// values are those of eepa_hysteretic + contact_force<Eepa> for the family, bit for bit (kadh = 0:
+// fA = -kadh * 0 = -0.0; a reload line through delta_prev: Dp = delta_prev^1.5 + 0).
+inline bool eepa15_family(const PairParams& p) {
+  return p.n_is_15 && !(p.dgamma > 0) && p.k1_rule == K1Rule::Elastic;
+}
+template <NormalDamping Dm, TangentialStiffness Tg, CoulombLimit Cl>
+inline double contact_force_eepa15(const PairParams& p, double* h, const ContactGeom& g, double dt, V3& F) {
+  const double vn = dot(g.vrel, g.n);
+  const V3 vt = g.vrel - vn * g.n;
+  const double k1 = (4.0 / 3.0) * p.e_star * std::sqrt(g.rstar);
+  const double delta = g.delta, Dp = h[3], dprev = h[4];
+  const double D = delta * std::sqrt(delta), lD = p.lambda_p * D;
+  const bool virgin = lD >= Dp;                 // virgin loading (delta >= delta_max)
+  const double k2 = k1 * p.k2_over_k1, fA = -0.0;
+  const double fU = k2 * (D - Dp);
+  const bool unload = fU > fA, approach = delta > dprev;
+  const double Dr = dprev * std::sqrt(dprev) + 0.0;  // re-approach: a new reload line through delta_prev
+  const double fUr = k2 * (D - Dr);
+  const double fr = fUr > fA ? fUr : fA;
+  const double fh = virgin ? k1 * D : (unload ? fU : (approach ? fr : fA));
+  h[3] = virgin ? lD : (!unload && approach ? Dr : Dp);
+  h[4] = delta;
+  const double dn1 = std::sqrt(delta);  // delta^(n-1)
+  const double sn = p.n * k1 * dn1;
+  double cn;
+  if constexpr (Dm == NormalDamping::HmStiffness) cn = p.cn_coef * std::sqrt(sn * g.mstar);
+  else cn = 2.0 * p.beta_abs * std::sqrt(g.mstar * k1);
+  const double fn = p.f0 + fh - cn * vn;
+  double kt;
+  if constexpr (Tg == TangentialStiffness::ZetaTangent) kt = p.zeta * sn;
+  else if constexpr (Tg == TangentialStiffness::ZetaSecant) kt = p.zeta * k1 * dn1;
+  else kt = 8.0 * p.g_star * std::sqrt(g.rstar * g.delta);
+  const double ct = p.cn_coef * std::sqrt(kt * g.mstar);
+  double fn_limit;
+  if constexpr (Cl == CoulombLimit::TotalNormal) fn_limit = std::abs(fn);
+  else fn_limit = std::max(0.0, fn - p.f0);
+  tangential_and_total(p, h, g, vt, kt, ct, fn, fn_limit, dt, F);
+  return std::abs(fn);
+}
+
 // Force on i (F on j is -F). Updates the history h (history_size<L>() doubles). Returns |F_n|
 // (elastic/plastic + damping, including f0) for the rolling torque.
 template <ContactLaw L>
@@ -144,22 +207,7 @@ inline double contact_force(const PairParams& p, double* h, const ContactGeom& g
     ct = p.cn_coef * std::sqrt(kt * g.mstar);
     fn_limit = p.coulomb == CoulombLimit::TotalNormal ? std::abs(fn) : std::max(0.0, fn - p.f0);
   }
-  // tangential spring: integrate, then project into the current tangent plane
-  V3 xi{h[0] + vt.x * dt, h[1] + vt.y * dt, h[2] + vt.z * dt};
-  xi -= dot(xi, g.n) * g.n;
-  V3 ft = -kt * xi;
-  const double ft2 = dot(ft, ft), lim = p.mu_s * fn_limit;
-  if (ft2 > lim * lim) {  // sliding: on the Coulomb cone, no damping, spring kept on the cone
-    const double s = lim / std::sqrt(ft2);
-    ft = s * ft;
-    xi = s * xi;
-  } else {
-    ft -= ct * vt;
-  }
-  h[0] = xi.x;
-  h[1] = xi.y;
-  h[2] = xi.z;
-  F = fn * g.n + ft;
+  tangential_and_total(p, h, g, vt, kt, ct, fn, fn_limit, dt, F);
   return std::abs(fn);
 }
 

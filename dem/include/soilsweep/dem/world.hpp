@@ -83,6 +83,21 @@ struct SphereAcc {  // 48 bytes per sphere
   double fx, fy, fz, tx, ty, tz;  // force, torque about the sphere centre
 };
 
+// The touching entries of a block of rows, as arrays (pair_forces_batched): inputs gathered from
+// the records, outputs of the contact law. 128 entries: 28 KB per thread, in L1/L2.
+inline constexpr int kBatch = 128;
+struct ContactBatch {
+  int k[kBatch], i[kBatch], j[kBatch];
+  double dx[kBatch], dy[kBatch], dz[kBatch], d2[kBatch], ri[kBatch], rj[kBatch], mi[kBatch], mj[kBatch];
+  double vx[kBatch], vy[kBatch], vz[kBatch];           // v_i - v_j
+  double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
+  double h[5][kBatch];                                  // contact history, then its new value
+  double fx[kBatch], fy[kBatch], fz[kBatch], nx[kBatch], ny[kBatch], nz[kBatch];
+  double ai[kBatch], aj[kBatch], fn[kBatch], ovf[kBatch];
+};
+// A batched contact-law kernel (forces.cpp: one per row of its registry).
+using ContactLawsFn = void (*)(ContactBatch&, const PairParams&, int, double);
+
 struct WorldStats {
   std::int64_t rebuilds = 0;
   std::int64_t pairs = 0;          // pair-list entries at the last build
@@ -90,6 +105,7 @@ struct WorldStats {
   std::int64_t wall_contacts = 0;
   double max_overlap_fraction = 0; // at the last force evaluation
   double peak_overlap_fraction = 0;  // max of max_overlap_fraction since reset_peak_overlap()
+  bool batched = false;            // the last force evaluation took the batched loop
 };
 
 class World {
@@ -178,6 +194,11 @@ class World {
  private:
   template <ContactLaw L, bool Periodic, bool Rolling>
   void pair_forces(int tid);
+  // The same loop in three phases over blocks of rows (forces.cpp): distance tests, the contact
+  // laws of the touching entries as one vectorised loop over arrays, the accumulation in entry order
+  // (bit-identical to pair_forces). One material only (the parameters are uniform over the block).
+  template <ContactLaw L, bool Periodic, bool Rolling>
+  void pair_forces_batched(int tid, ContactLawsFn kernel);
   template <ContactLaw L, bool Rolling>
   void wall_forces(int tid);
   void compute_forces();
@@ -236,6 +257,15 @@ class World {
     double fx, fy, fz, tx, ty, tz, mroll;  // subtracted from j's force and torque; mroll added
   };
   std::vector<std::vector<Remote>> remote_;  // per thread
+  std::vector<ContactBatch> batch_;  // per thread
+  int max_row_ = 0;                  // longest pair-list row (entries), at the last build
+ public:
+  // The batched force loop on (default) or off: the same results bit for bit (tests compare them).
+  void set_batching(bool on) { batching_ = on; }
+  // Whether this CPU runs the batched loop at all (x86-64 with AVX2, or a build for such a CPU).
+  static bool batching_supported();
+ private:
+  bool batching_ = true;
   bool rolling_ = false;
   std::vector<V3> xbuild_;
   std::vector<int> sbody_;

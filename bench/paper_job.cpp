@@ -1,0 +1,123 @@
+// What one paper-fidelity job costs (issue 22 item 6; bench/README.md "paper-job"):
+//   paper_job [--preset NAME|FILE] [--set path=value]... [--plates D1,D2] [--threads T] [--beds DIR]
+// runs one grid point of a preset (default `paper`) on each plate diameter, the way a worker runs the
+// sweep's jobs: through the worker's bed library (worker::BedCache in DIR, default
+// build/paper-job-beds, keys = spec::bed_keys as the worker computes them), so the first plate
+// prepares (or takes from the library) the settled bed and pre-compresses it, and the second plate
+// starts from that pre-compressed bed. Prints every stage (simulated time, steps, wall time, rest),
+// then per plate the sphere-steps, rate, k and n, and the job's cost: the settled bed (made once per
+// friction x pull-off, shared by the 18 jobs of its grid row) apart from the job proper
+// (pre-compression + both penetrations). Machine: cores and load average are printed.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "soilsweep/dem/engine.hpp"
+#include "soilsweep/fitting/bernstein.hpp"
+#include "soilsweep/spec/spec.hpp"
+#include "soilsweep/worker/bed_cache.hpp"
+#include "soilsweep/worker/sim_config.hpp"
+
+using namespace soilsweep;
+
+namespace {
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string a;
+  f >> a;
+  return a.empty() ? "?" : a;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_level(spdlog::level::warn);
+  std::string preset = "paper", beds = "build/paper-job-beds";
+  std::vector<std::string> sets;
+  std::vector<double> plates = {0.2, 0.4};
+  int threads = 2;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) { std::fprintf(stderr, "paper_job: %s needs a value\n", a.c_str()); return 2; }
+    const std::string v = argv[++i];
+    if (a == "--preset") preset = v;
+    else if (a == "--set") sets.push_back(v);
+    else if (a == "--threads") threads = std::atoi(v.c_str());
+    else if (a == "--beds") beds = v;
+    else if (a == "--plates") {
+      plates.clear();
+      std::stringstream ss(v);
+      for (std::string d; std::getline(ss, d, ',');) plates.push_back(std::atof(d.c_str()));
+    } else { std::fprintf(stderr, "paper_job: unknown option %s\n", a.c_str()); return 2; }
+  }
+  if (threads < 1 || plates.empty()) { std::fprintf(stderr, "paper_job: --threads >= 1 and one plate at least\n"); return 2; }
+  try {
+    setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
+    v1::SimSpec base = spec::load_sim_spec(preset);
+    for (const auto& s : sets) spec::apply_set(base, s, "--set");
+    worker::BedCache library(beds, 64LL << 30);
+    std::printf("paper-job: preset %s, %u cores, %d threads, load %s, bed library %s\n", preset.c_str(),
+                std::thread::hardware_concurrency(), threads, load_average().c_str(), beds.c_str());
+    for (const auto& s : sets) std::printf("  --set %s\n", s.c_str());
+    double job_wall = 0, library_wall = 0, job_ss = 0, library_ss = 0;
+    for (double d : plates) {
+      v1::SimSpec s = base;
+      s.mutable_bevameter()->set_diameter_m(d);
+      s.mutable_numerics()->set_threads(threads);
+      spec::validate(s, "paper_job");
+      dem::Config c = worker::to_dem_config(s);
+      const spec::BedKeys k = spec::bed_keys(s, threads, dem::engine_version());
+      dem::BedReuse reuse;
+      reuse.store = &library;
+      reuse.settled_key = k.settled;
+      reuse.precompressed_key = k.precompressed;
+      dem::Control ctl;
+      ctl.beds = &reuse;
+      const dem::Result r = dem::run_bevameter(c, ctl);
+      std::printf("\nplate %.3g m: started from bed '%s' (%lld spheres at the plate stage, dt %.3g s)\n", d,
+                  r.reused_bed.c_str(), static_cast<long long>(r.spheres), r.dt_s);
+      std::printf("  %-26s %5s %9s %9s %9s %6s %8s\n", "stage", "layer", "sim s", "steps", "wall s", "rest", "balance");
+      for (const auto& st : r.stages)
+        std::printf("  %-26s %5d %9.4f %9lld %9.1f %6s %+8.4f\n", st.name.c_str(), st.layer, st.sim_time_s,
+                    static_cast<long long>(st.steps), st.wall_s, st.rest_stage ? (st.at_rest ? "yes" : "NO") : "-",
+                    st.balance);
+      // Stages the run computed itself (a reused bed lists its stages with the wall time they cost
+      // when it was made): a run from the settled bed computes the pre-compression and penetration.
+      double prep = 0, settle = 0, pen = 0;
+      const bool from_settled = r.reused_bed == "settled", from_pre = r.reused_bed == "precompressed";
+      for (const auto& st : r.stages) {
+        if (st.name == "penetrate") pen += st.wall_s;
+        else if (st.name == "settle" || st.name == "trim") settle += st.wall_s;  // the settled bed (fill inside settle)
+        else prep += st.wall_s;                                                  // compress, rest after compression
+      }
+      const fitting::PowerFit f = [&] {
+        std::vector<double> z, p;
+        for (const auto& t : r.trace) z.push_back(t.sinkage_m), p.push_back(t.pressure_pa);
+        return fitting::fit_bernstein(z, p);
+      }();
+      std::printf("  wall %.1f s this run (library bed %.1f s%s, pre-compression %.1f s%s, penetration %.1f s); "
+                  "%.4g sphere-steps computed, %.4g sphere-steps/s; k = %.5g kN/m^(n+2), n = %.4f, porosity %.4f\n",
+                  r.wall_s, settle, (from_settled || from_pre) ? " reused, not run" : "", prep,
+                  from_pre ? " reused, not run" : "", pen, static_cast<double>(r.sphere_steps), r.sphere_steps_per_s,
+                  f.ok ? f.k / 1e3 : NAN, f.ok ? f.n : NAN, r.porosity);
+      job_wall += pen + (from_pre ? 0 : prep);
+      if (!from_settled && !from_pre) library_wall += settle;
+      job_ss += static_cast<double>(r.sphere_steps);
+      library_ss += static_cast<double>(r.sphere_steps_reused);
+    }
+    std::printf("\none job (pre-compression + %zu penetrations, settled bed from the library): %.1f s = %.1f min wall on "
+                "%d threads; the settled bed itself: %.1f s (0 when the library held it; one per friction x pull-off)\n",
+                plates.size(), job_wall, job_wall / 60, threads, library_wall);
+    std::printf("sphere-steps computed by this job: %.4g (reused checkpoints had cost %.4g); load now %s\n", job_ss,
+                library_ss, load_average().c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "paper_job: %s\n", e.what());
+    return 1;
+  }
+}
