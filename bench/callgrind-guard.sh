@@ -30,7 +30,7 @@ callgrind_annotate --inclusive=yes --threshold=100 "$WORK/callgrind.out" >"$WORK
 # inclusive Ir of a function (sum over its template instances), first column of callgrind_annotate
 ir_of() { awk -v pat="$1" 'index($0, pat) { gsub(",", "", $1); s += $1 } END { printf "%.0f", s }' "$WORK/annotate.txt"; }
 step_ir=$(ir_of "World::step(")
-pair_ir=$(ir_of "World::pair_forces<")
+pair_ir=$(ir_of "World::pair_forces")  # pair_forces<...> and pair_forces_batched<...> (whichever ran)
 wall_ir=$(ir_of "World::wall_forces<")
 build_ir=$(ir_of "World::build_lists(")
 n=$((WARM + STEPS))
