@@ -60,17 +60,47 @@ inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
 }  // namespace
 
 
+// One contact's force and torques added to its row's sums and to sphere j (this thread's) or to the
+// thread's buffer (a later thread's j): the additions of both force loops, in this order.
+template <bool Rolling>
+inline void World::add_pair(RowSums& r, int i, int j, int i1, const V3& n, const V3& F, double ai, double aj,
+                            double mu_r_pair, double fn, std::vector<Remote>& remote) {
+  const V3 nxF = cross(n, F);
+  r.fx += F.x; r.fy += F.y; r.fz += F.z;
+  r.tx -= ai * nxF.x; r.ty -= ai * nxF.y; r.tz -= ai * nxF.z;
+  double mrj = 0;
+  if constexpr (Rolling) {
+    // EDEM standard rolling friction: |tau| = mu_r |F_n| |c - X| on each body (direction in the gather)
+    const double mu_r = mu_r_pair * fn;
+    const V3 oa = off_[static_cast<std::size_t>(i)], ob = off_[static_cast<std::size_t>(j)];
+    r.mr += mu_r * norm(V3{oa.x - ai * n.x, oa.y - ai * n.y, oa.z - ai * n.z});
+    mrj = mu_r * norm(V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
+  }
+  if (j < i1) {  // j is this thread's
+    SphereAcc& B = acc_[static_cast<std::size_t>(j)];
+    B.fx -= F.x; B.fy -= F.y; B.fz -= F.z;
+    B.tx -= aj * nxF.x; B.ty -= aj * nxF.y; B.tz -= aj * nxF.z;
+    if constexpr (Rolling) accm_[static_cast<std::size_t>(j)] += mrj;
+  } else {
+    remote.push_back({j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj});
+  }
+}
+template <bool Rolling>
+inline void World::end_row(const RowSums& r, int i) {
+  SphereAcc& A = acc_[static_cast<std::size_t>(i)];
+  A.fx += r.fx; A.fy += r.fy; A.fz += r.fz; A.tx += r.tx; A.ty += r.ty; A.tz += r.tz;
+  if constexpr (Rolling) accm_[static_cast<std::size_t>(i)] += r.mr;
+}
+
 template <ContactLaw L, bool Periodic, bool Rolling>
 void World::pair_forces(int tid) {
   constexpr int H = history_size<L>();
   SphereAcc* acc = acc_.data();
-  double* accm = Rolling ? accm_.data() : nullptr;
   std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
   remote.clear();
   const SpherePos* pos = pos_.data();
   const SphereKin* kin = kin_.data();
   const std::uint8_t* smat = smat_.data();
-  const V3* off = off_.data();
   const int* pj = pj_.data();
   std::uint8_t* pact = pact_.data();
   double* ph = ph_.data();
@@ -92,7 +122,7 @@ void World::pair_forces(int tid) {
     const SpherePos& a = pos[i];
     const SphereKin& ka = kin[i];
     const PairParams* pa = pp + static_cast<std::size_t>(smat[i]) * nm;
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
+    RowSums sums;
     const int k1 = row_[static_cast<std::size_t>(i) + 1];
     for (int k = row_[static_cast<std::size_t>(i)]; k < k1; ++k) {
       const int j = pj[k];
@@ -137,29 +167,9 @@ void World::pair_forces(int tid) {
       const double fn = contact_force<L>(pab, h, g, dt, F);
       const double ovf = g.delta / std::min(a.r, b.r);
       if (ovf > maxov) { maxov = ovf; maxs = i; }
-      const V3 nxF = cross(g.n, F);
-      fx += F.x; fy += F.y; fz += F.z;
-      tx -= ai * nxF.x; ty -= ai * nxF.y; tz -= ai * nxF.z;
-      double mrj = 0;
-      if constexpr (Rolling) {
-        // EDEM standard rolling friction: |tau| = mu_r |F_n| |c - X| on each body (direction in the gather)
-        const double mu_r = pab.mu_r * fn;
-        const V3 oa = off[i], ob = off[j];
-        mr += mu_r * norm(V3{oa.x - ai * g.n.x, oa.y - ai * g.n.y, oa.z - ai * g.n.z});
-        mrj = mu_r * norm(V3{ob.x + aj * g.n.x, ob.y + aj * g.n.y, ob.z + aj * g.n.z});
-      }
-      if (j < i1) {  // j is this thread's
-        SphereAcc& B = acc[j];
-        B.fx -= F.x; B.fy -= F.y; B.fz -= F.z;
-        B.tx -= aj * nxF.x; B.ty -= aj * nxF.y; B.tz -= aj * nxF.z;
-        if constexpr (Rolling) accm[j] += mrj;
-      } else {
-        remote.push_back({j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj});
-      }
+      add_pair<Rolling>(sums, i, j, i1, g.n, F, ai, aj, pab.mu_r, fn, remote);
     }
-    SphereAcc& A = acc[i];
-    A.fx += fx; A.fy += fy; A.fz += fz; A.tx += tx; A.ty += ty; A.tz += tz;
-    if constexpr (Rolling) accm[i] += mr;
+    end_row<Rolling>(sums, i);
   }
   tmax_[static_cast<std::size_t>(tid)] = maxov;
   tmax_sphere_[static_cast<std::size_t>(tid)] = maxs;
@@ -280,13 +290,10 @@ bool batching_pays() {
 template <ContactLaw L, bool Periodic, bool Rolling>
 SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn kernel) {
   constexpr int H = history_size<L>();
-  SphereAcc* acc = acc_.data();
-  double* accm = Rolling ? accm_.data() : nullptr;
   std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
   remote.clear();
   const SpherePos* pos = pos_.data();
   const SphereKin* kin = kin_.data();
-  const V3* off = off_.data();
   const int* pj = pj_.data();
   const int* row = row_.data();
   std::uint8_t* pact = pact_.data();
@@ -362,36 +369,15 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     // (3) histories back; forces and torques added in entry order, as pair_forces adds them
     int c = 0;
     for (int i = ib; i < ie; ++i) {
-      double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
+      RowSums sums;
       for (; c < n && B.i[c] == i; ++c) {
-        const int j = B.j[c];
         double* h = ph + static_cast<std::size_t>(B.k[c]) * H;
         for (int q = 0; q < H; ++q) h[q] = B.h[q][c];
         if (B.ovf[c] > maxov) { maxov = B.ovf[c]; maxs = i; }
-        const V3 n{B.nx[c], B.ny[c], B.nz[c]}, F{B.fx[c], B.fy[c], B.fz[c]};
-        const double ai = B.ai[c], aj = B.aj[c];
-        const V3 nxF = cross(n, F);
-        fx += F.x; fy += F.y; fz += F.z;
-        tx -= ai * nxF.x; ty -= ai * nxF.y; tz -= ai * nxF.z;
-        double mrj = 0;
-        if constexpr (Rolling) {
-          const double mu_r = P.mu_r * B.fn[c];
-          const V3 oa = off[i], ob = off[j];
-          mr += mu_r * norm(V3{oa.x - ai * n.x, oa.y - ai * n.y, oa.z - ai * n.z});
-          mrj = mu_r * norm(V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
-        }
-        if (j < i1) {
-          SphereAcc& Bj = acc[j];
-          Bj.fx -= F.x; Bj.fy -= F.y; Bj.fz -= F.z;
-          Bj.tx -= aj * nxF.x; Bj.ty -= aj * nxF.y; Bj.tz -= aj * nxF.z;
-          if constexpr (Rolling) accm[j] += mrj;
-        } else {
-          remote.push_back({j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj});
-        }
+        add_pair<Rolling>(sums, i, B.j[c], i1, V3{B.nx[c], B.ny[c], B.nz[c]}, V3{B.fx[c], B.fy[c], B.fz[c]}, B.ai[c],
+                          B.aj[c], P.mu_r, B.fn[c], remote);
       }
-      SphereAcc& A = acc[i];
-      A.fx += fx; A.fy += fy; A.fz += fz; A.tx += tx; A.ty += ty; A.tz += tz;
-      if constexpr (Rolling) accm[i] += mr;
+      end_row<Rolling>(sums, i);
     }
     ib = ie;
   }

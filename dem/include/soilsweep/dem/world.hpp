@@ -257,6 +257,14 @@ class World {
     double fx, fy, fz, tx, ty, tz, mroll;  // subtracted from j's force and torque; mroll added
   };
   std::vector<std::vector<Remote>> remote_;  // per thread
+  struct RowSums {  // a row's force and torque sums (and rolling-torque magnitude) in the force loops
+    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
+  };
+  template <bool Rolling>
+  void add_pair(RowSums& r, int i, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mu_r_pair,
+                double fn, std::vector<Remote>& remote);
+  template <bool Rolling>
+  void end_row(const RowSums& r, int i);
   std::vector<ContactBatch> batch_;  // per thread
   int max_row_ = 0;                  // longest pair-list row (entries), at the last build
  public:
