@@ -60,6 +60,35 @@ inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
 }  // namespace
 
 
+// The distance test of pair-list entry k (spheres a and b, periodic image shifts shx/shy): true and
+// the separation vector a - b and its square when they touch (the contact is marked active); false
+// when apart, and a contact that was active ends with its history (PHYSICS.md 3.5, 14#9).
+template <bool Periodic, int H>
+[[gnu::always_inline]] inline bool World::touching(const SpherePos& a, const SpherePos& b, int k, const double* shx,
+                                                   const double* shy, double& dx, double& dy, double& dz, double& d2) {
+  dx = a.x - b.x;
+  dy = a.y - b.y;
+  dz = a.z - b.z;
+  if constexpr (Periodic) {
+    const int c = pimg_[static_cast<std::size_t>(k)];
+    dx -= shx[c];
+    dy -= shy[c];
+  }
+  d2 = dx * dx + dy * dy + dz * dz;
+  const double rs = a.r + b.r;
+  const auto uk = static_cast<std::size_t>(k);
+  if (d2 >= rs * rs) {
+    if (pact_[uk]) {
+      pact_[uk] = 0;
+      double* h = ph_.data() + uk * H;
+      for (int q = 0; q < H; ++q) h[q] = 0;
+    }
+    return false;
+  }
+  pact_[uk] = 1;
+  return true;
+}
+
 // One contact's force and torques added to its row's sums and to sphere j (this thread's) or to the
 // thread's buffer (a later thread's j): the additions of both force loops, in this order.
 template <bool Rolling>
@@ -102,7 +131,6 @@ void World::pair_forces(int tid) {
   const SphereKin* kin = kin_.data();
   const std::uint8_t* smat = smat_.data();
   const int* pj = pj_.data();
-  std::uint8_t* pact = pact_.data();
   double* ph = ph_.data();
   const PairParams* pp = pp_.data();
   const std::size_t nm = mats_.size();
@@ -132,23 +160,10 @@ void World::pair_forces(int tid) {
       __builtin_prefetch(&kin[jp]);
       __builtin_prefetch(&acc[jp], 1);
       const SpherePos& b = pos[j];
-      double dx = a.x - b.x, dy = a.y - b.y;
-      const double dz = a.z - b.z;
-      if constexpr (Periodic) {
-        const int c = pimg_[static_cast<std::size_t>(k)];
-        dx -= shx[c];
-        dy -= shy[c];
-      }
-      const double d2 = dx * dx + dy * dy + dz * dz, rs = a.r + b.r;
+      double dx, dy, dz, d2;
+      if (!touching<Periodic, H>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
+      const double rs = a.r + b.r;
       double* h = ph + static_cast<std::size_t>(k) * H;
-      if (d2 >= rs * rs) {
-        if (pact[k]) {  // separation: the contact and its history end (PHYSICS.md 3.5, 14#9)
-          pact[k] = 0;
-          for (int q = 0; q < H; ++q) h[q] = 0;
-        }
-        continue;
-      }
-      pact[k] = 1;
       ++ncont;
       const SphereKin& kb = kin[j];
       const double dist = std::sqrt(d2), inv = 1.0 / dist;
@@ -296,7 +311,6 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   const SphereKin* kin = kin_.data();
   const int* pj = pj_.data();
   const int* row = row_.data();
-  std::uint8_t* pact = pact_.data();
   double* ph = ph_.data();
   const PairParams P = pp_[0];
   const double dt = s_.dt;
@@ -323,23 +337,8 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
         __builtin_prefetch(&pos[jp]);
         __builtin_prefetch(&kin[jp]);
         const SpherePos& b = pos[j];
-        double dx = a.x - b.x, dy = a.y - b.y;
-        const double dz = a.z - b.z;
-        if constexpr (Periodic) {
-          const int c = pimg_[static_cast<std::size_t>(k)];
-          dx -= shx[c];
-          dy -= shy[c];
-        }
-        const double d2 = dx * dx + dy * dy + dz * dz, rs = a.r + b.r;
-        if (d2 >= rs * rs) {
-          if (pact[k]) {  // separation: the contact and its history end (PHYSICS.md 3.5, 14#9)
-            pact[k] = 0;
-            double* h = ph + static_cast<std::size_t>(k) * H;
-            for (int q = 0; q < H; ++q) h[q] = 0;
-          }
-          continue;
-        }
-        pact[k] = 1;
+        double dx, dy, dz, d2;
+        if (!touching<Periodic, H>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
         B.k[n] = k; B.i[n] = ie; B.j[n] = j;
         B.dx[n] = dx; B.dy[n] = dy; B.dz[n] = dz; B.d2[n] = d2; B.ri[n] = a.r; B.rj[n] = b.r;
         ++n;
