@@ -250,6 +250,18 @@ SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairP
   }
 }
 
+// A registry row names its sub-models once; the kernel is instantiated from the same three values.
+struct KernelRow {
+  NormalDamping d;
+  TangentialStiffness t;
+  CoulombLimit c;
+  ContactLawsFn f;
+};
+template <NormalDamping Dm, TangentialStiffness Tg, CoulombLimit Cl>
+constexpr KernelRow kernel_row() {
+  return {Dm, Tg, Cl, &contact_laws<Eepa15Law<Dm, Tg, Cl>>};
+}
+
 // The registry: the batched kernel for a law and its pair parameters, or nullptr where the law has
 // none (EEPA with n != 1.5, surface energy or a user k1: the unbatched loop, which has every case).
 ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p) {
@@ -258,27 +270,21 @@ ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p) {
   using D = NormalDamping;
   using T = TangentialStiffness;
   using C = CoulombLimit;
-  struct Row {
-    D d;
-    T t;
-    C c;
-    ContactLawsFn f;
+  static const KernelRow rows[] = {
+      kernel_row<D::HmStiffness, T::ZetaTangent, C::TotalNormal>(),
+      kernel_row<D::HmStiffness, T::ZetaTangent, C::ExcludingPullOff>(),
+      kernel_row<D::HmStiffness, T::ZetaSecant, C::TotalNormal>(),
+      kernel_row<D::HmStiffness, T::ZetaSecant, C::ExcludingPullOff>(),
+      kernel_row<D::HmStiffness, T::Mindlin, C::TotalNormal>(),
+      kernel_row<D::HmStiffness, T::Mindlin, C::ExcludingPullOff>(),
+      kernel_row<D::ConstantK1, T::ZetaTangent, C::TotalNormal>(),
+      kernel_row<D::ConstantK1, T::ZetaTangent, C::ExcludingPullOff>(),
+      kernel_row<D::ConstantK1, T::ZetaSecant, C::TotalNormal>(),
+      kernel_row<D::ConstantK1, T::ZetaSecant, C::ExcludingPullOff>(),
+      kernel_row<D::ConstantK1, T::Mindlin, C::TotalNormal>(),
+      kernel_row<D::ConstantK1, T::Mindlin, C::ExcludingPullOff>(),
   };
-  static const Row rows[] = {
-      {D::HmStiffness, T::ZetaTangent, C::TotalNormal, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaTangent, C::TotalNormal>>},
-      {D::HmStiffness, T::ZetaTangent, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaTangent, C::ExcludingPullOff>>},
-      {D::HmStiffness, T::ZetaSecant, C::TotalNormal, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaSecant, C::TotalNormal>>},
-      {D::HmStiffness, T::ZetaSecant, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::HmStiffness, T::ZetaSecant, C::ExcludingPullOff>>},
-      {D::HmStiffness, T::Mindlin, C::TotalNormal, &contact_laws<Eepa15Law<D::HmStiffness, T::Mindlin, C::TotalNormal>>},
-      {D::HmStiffness, T::Mindlin, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::HmStiffness, T::Mindlin, C::ExcludingPullOff>>},
-      {D::ConstantK1, T::ZetaTangent, C::TotalNormal, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaTangent, C::TotalNormal>>},
-      {D::ConstantK1, T::ZetaTangent, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaTangent, C::ExcludingPullOff>>},
-      {D::ConstantK1, T::ZetaSecant, C::TotalNormal, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaSecant, C::TotalNormal>>},
-      {D::ConstantK1, T::ZetaSecant, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::ConstantK1, T::ZetaSecant, C::ExcludingPullOff>>},
-      {D::ConstantK1, T::Mindlin, C::TotalNormal, &contact_laws<Eepa15Law<D::ConstantK1, T::Mindlin, C::TotalNormal>>},
-      {D::ConstantK1, T::Mindlin, C::ExcludingPullOff, &contact_laws<Eepa15Law<D::ConstantK1, T::Mindlin, C::ExcludingPullOff>>},
-  };
-  for (const Row& r : rows)
+  for (const KernelRow& r : rows)
     if (r.d == p.damping && r.t == p.tangential && r.c == p.coulomb) return r.f;
   return nullptr;
 }
