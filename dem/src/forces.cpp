@@ -15,6 +15,7 @@
 
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/dem/world.hpp"
+#include "contact_kernels.hpp"
 
 namespace soilsweep::dem {
 namespace {
@@ -191,117 +192,6 @@ void World::pair_forces(int tid) {
   tcont_[static_cast<std::size_t>(tid)] = ncont;
 }
 
-namespace {
-
-// Phase (2) of pair_forces_batched: the contact law of n batched entries, one independent iteration
-// each, which the compiler vectorises (-fopt-info-vec reports "loop vectorized" for this loop).
-// On x86-64 the batched loop is compiled for AVX2 (4 doubles per operation; FMA is a separate target
-// flag and stays off, so no multiply-add is contracted: the same bits as the unbatched loop) and runs
-// where the CPU has it (batching pays only with 4 lanes: with SSE2's 2 the gather and scatter phases
-// cost more than the vector arithmetic saves, and the unbatched loop is used).
-#if defined(__x86_64__) && !defined(__AVX2__)
-#define SOILSWEEP_BATCH_TARGET [[gnu::target("avx2")]]
-#else
-#define SOILSWEEP_BATCH_TARGET
-#endif
-
-// Contact laws as compile-time slots for the batched loop: a law type gives its history size and
-// its force; one kernel is instantiated per row of the table in batched_kernel().
-struct HmLaw {
-  static constexpr int H = 3;
-  static double force(const PairParams& p, double* h, const ContactGeom& g, double dt, V3& F) {
-    return contact_force<ContactLaw::HertzMindlin>(p, h, g, dt, F);
-  }
-};
-template <NormalDamping Dm, TangentialStiffness Tg, CoulombLimit Cl>
-struct Eepa15Law {
-  static constexpr int H = 5;
-  static double force(const PairParams& p, double* h, const ContactGeom& g, double dt, V3& F) {
-    return contact_force_eepa15<Dm, Tg, Cl>(p, h, g, dt, F);
-  }
-};
-
-template <class Law>
-SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairParams& P0, int n, double dt) {
-  constexpr int H = Law::H;
-  const PairParams P = P0;
-  for (int c = 0; c < n; ++c) {
-    const double dist = std::sqrt(B.d2[c]), inv = 1.0 / dist, rs = B.ri[c] + B.rj[c];
-    ContactGeom g;
-    g.n = {B.dx[c] * inv, B.dy[c] * inv, B.dz[c] * inv};
-    g.delta = rs - dist;
-    g.ri = B.ri[c];
-    g.rj = B.rj[c];
-    g.rstar = B.ri[c] * B.rj[c] / rs;
-    g.mstar = B.mi[c] * B.mj[c] / (B.mi[c] + B.mj[c]);
-    const double ai = B.ri[c] - 0.5 * g.delta, aj = B.rj[c] - 0.5 * g.delta;
-    const V3 wsum{ai * B.wix[c] + aj * B.wjx[c], ai * B.wiy[c] + aj * B.wjy[c], ai * B.wiz[c] + aj * B.wjz[c]};
-    g.vrel = V3{B.vx[c], B.vy[c], B.vz[c]} - cross(wsum, g.n);
-    double h[5] = {B.h[0][c], B.h[1][c], B.h[2][c], 0, 0};
-    if constexpr (H == 5) h[3] = B.h[3][c], h[4] = B.h[4][c];
-    V3 F;
-    B.fn[c] = Law::force(P, h, g, dt, F);
-    B.h[0][c] = h[0]; B.h[1][c] = h[1]; B.h[2][c] = h[2];
-    if constexpr (H == 5) B.h[3][c] = h[3], B.h[4][c] = h[4];
-    B.fx[c] = F.x; B.fy[c] = F.y; B.fz[c] = F.z;
-    B.nx[c] = g.n.x; B.ny[c] = g.n.y; B.nz[c] = g.n.z;
-    B.ai[c] = ai; B.aj[c] = aj;
-    B.ovf[c] = g.delta / std::min(B.ri[c], B.rj[c]);
-  }
-}
-
-// A registry row names its sub-models once; the kernel is instantiated from the same three values.
-struct KernelRow {
-  NormalDamping d;
-  TangentialStiffness t;
-  CoulombLimit c;
-  ContactLawsFn f;
-};
-template <NormalDamping Dm, TangentialStiffness Tg, CoulombLimit Cl>
-constexpr KernelRow kernel_row() {
-  return {Dm, Tg, Cl, &contact_laws<Eepa15Law<Dm, Tg, Cl>>};
-}
-
-// The registry: the batched kernel for a law and its pair parameters, or nullptr where the law has
-// none (EEPA with n != 1.5, surface energy or a user k1: the unbatched loop, which has every case).
-ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p) {
-  if (law == ContactLaw::HertzMindlin) return &contact_laws<HmLaw>;
-  if (!eepa15_family(p)) return nullptr;
-  using D = NormalDamping;
-  using T = TangentialStiffness;
-  using C = CoulombLimit;
-  static const KernelRow rows[] = {
-      kernel_row<D::HmStiffness, T::ZetaTangent, C::TotalNormal>(),
-      kernel_row<D::HmStiffness, T::ZetaTangent, C::ExcludingPullOff>(),
-      kernel_row<D::HmStiffness, T::ZetaSecant, C::TotalNormal>(),
-      kernel_row<D::HmStiffness, T::ZetaSecant, C::ExcludingPullOff>(),
-      kernel_row<D::HmStiffness, T::Mindlin, C::TotalNormal>(),
-      kernel_row<D::HmStiffness, T::Mindlin, C::ExcludingPullOff>(),
-      kernel_row<D::ConstantK1, T::ZetaTangent, C::TotalNormal>(),
-      kernel_row<D::ConstantK1, T::ZetaTangent, C::ExcludingPullOff>(),
-      kernel_row<D::ConstantK1, T::ZetaSecant, C::TotalNormal>(),
-      kernel_row<D::ConstantK1, T::ZetaSecant, C::ExcludingPullOff>(),
-      kernel_row<D::ConstantK1, T::Mindlin, C::TotalNormal>(),
-      kernel_row<D::ConstantK1, T::Mindlin, C::ExcludingPullOff>(),
-  };
-  for (const KernelRow& r : rows)
-    if (r.d == p.damping && r.t == p.tangential && r.c == p.coulomb) return r.f;
-  return nullptr;
-}
-
-// Whether the batched loop runs here: an AVX2 CPU (or a build for one).
-bool batching_pays() {
-#if defined(__AVX2__)
-  return true;
-#elif defined(__x86_64__)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2;
-#else
-  return false;
-#endif
-}
-
-}  // namespace
 
 // Three phases per block of rows: (1) the distance tests of the rows' entries (separations end their
 // contact as in pair_forces), the touching ones gathered into the thread's ContactBatch; (2) the
