@@ -38,6 +38,7 @@ add_subdirectory(fitting)
 add_subdirectory(db)
 add_subdirectory(scheduler)
 add_subdirectory(worker)
+add_subdirectory(analysis)
 add_subdirectory(cli)
 include(cmake/CheckGraph.cmake)
 

@@ -37,5 +37,5 @@ run query-json "$bin" query --db "$tmp/pc.db" --json
 run query-filter-json "$bin" query --db "$tmp/pc.db" --n-min 0.8 --k-max 5000 --json
 run reproduce "$bin" reproduce --db "$tmp/pc.db" --sweep paper-coarse --out "$out/reproduction.md" \
   --figures "$out/reproduction" --job-threads 1 --fidelity-db "$tmp/fid.db"
-sed -i -E 's#'"$tmp"'#TMP#g; s#'"$out"'#OUT#g' "$out"/*.out "$out"/*.err "$out/reproduction.md" 2>/dev/null
+sed -i -E 's#'"$tmp"'#TMP#g; s#'"$out"'#OUT#g' "$out"/*.out "$out"/*.err "$out/reproduction.md" "$out"/reproduction/*.gp 2>/dev/null
 echo "snapshot in $out"

@@ -17,17 +17,11 @@ add_executable(soilsweep
   cmd_query.cpp
   cmd_export.cpp
   cmd_diagnose.cpp
-  cmd_diagnose_sim.cpp
-  cmd_diagnose_sizes.cpp
-  cmd_diagnose_extend.cpp
   cmd_fit.cpp
   cmd_match.cpp
   cmd_plot.cpp
   cmd_reproduce.cpp
-  reproduce_fidelity.cpp
-  reproduce_figures.cpp
-  reproduce_reasons.cpp
-  reproduce_report.cpp
+  run_services.cpp
 )
 target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep_scheduler
                       CLI11::CLI11 spdlog::spdlog)
@@ -39,8 +33,9 @@ target_link_libraries(soilsweep PRIVATE soilsweep_curve_keys SQLite::SQLite3)
 target_link_libraries(soilsweep PRIVATE soilsweep_worker soilsweep_db)
 # fit/match/plot (fitting): laws, preprocessing, matching.
 target_link_libraries(soilsweep PRIVATE soilsweep_fitting)
-# diagnose (issue 7): effect detectors, database comparison, extension runs.
-target_link_libraries(soilsweep PRIVATE soilsweep_diagnose soilsweep_worker soilsweep_db)
+# diagnose/reproduce: the analysis library; run_services.cpp plugs the worker's job runner and the
+# scheduler client into it.
+target_link_libraries(soilsweep PRIVATE soilsweep_analysis soilsweep_diagnose soilsweep_worker soilsweep_db)
 install(TARGETS soilsweep RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION share/soilsweep/presets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sweeps/ DESTINATION share/soilsweep/sweeps)

@@ -4,15 +4,13 @@
 // simulated soils of a database and, with --extend, runs the extended simulations and reports the
 // gain (docs/diagnosis.md). All files are one measured soil (e.g. one file per plate size).
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <memory>
 
 #include "commands.hpp"
-#include "diagnose_sim.hpp"
 #include "common.hpp"
-#include "soilsweep/fitting/measured_csv.hpp"
-#include "soilsweep/fitting/diagnose.hpp"
+#include "run_services.hpp"
+#include "soilsweep/analysis/diagnose.hpp"
 
 namespace soilsweep::cli {
 namespace {
@@ -25,28 +23,6 @@ struct DiagnoseArgs {
   bool json = false;
   int threads = 2;
 };
-
-std::vector<dg::Trial> read_trials(const std::vector<std::string>& files) {
-  std::vector<dg::Trial> out;
-  for (const auto& f : files) {
-    fitting::MeasuredData data;
-    try {
-      data = fitting::read_measured_csv(f);
-    } catch (const fitting::MeasuredCsvError& e) {
-      throw ExitCode{fail(e.what())};
-    }
-    if (data.trials.empty()) throw ExitCode{fail(f + ": no data rows")};
-    const std::string base = std::filesystem::path(f).filename().string();
-    for (const auto& t : data.trials) {
-      if (!(t.plate_diameter_m > 0))
-        throw ExitCode{fail(f + ": column plate_diameter_m (> 0) is required by diagnose (plate size "
-                                "effects and pressures need it)")};
-      out.push_back({base + ":" + (t.name.empty() ? std::string("trial") : t.name), t.plate_diameter_m,
-                     t.sinkage_m, t.pressure_pa});
-    }
-  }
-  return out;
-}
 
 void print_text(const dg::Diagnosis& d, const dg::SimulationReport& sim, const dg::GainReport& gain) {
   std::printf("%zu trials; shape model by BIC: %s; RMSE ln p %.4g (Bernstein) -> %.4g (extended)\n",
@@ -105,20 +81,12 @@ void register_diagnose(CLI::App& app) {
   cmd->add_flag("--json", a->json, "JSON output (schema in docs/diagnosis.md)");
   cmd->add_option("--report", a->report, "Also write a Markdown report to this file");
   cmd->callback([a] {
-    const std::vector<dg::Trial> trials = read_trials(a->files);
-    dg::Diagnosis d = dg::diagnose_measured(trials);
-    dg::SimulationReport sim;
-    dg::GainReport gain;
-    gain.mode = a->extend;
-    if (a->db.empty()) {
-      sim.reason = "not evaluated: no --db given (measured-data half only)";
-      if (a->extend != "none") throw ExitCode{fail("--extend " + a->extend + " needs --db (the base soils and where results are stored)")};
-      gain.reason = "not evaluated: no --db given";
-    } else {
-      compare_with_database(d, a->db, sim);
-      if (a->extend != "none") run_extensions(d, a->db, a->extend, a->scheduler, a->threads, sim, gain);
-      else gain.reason = "not run (--extend none)";
-    }
+    const auto runs = make_run_service(a->extend, a->scheduler, a->threads);
+    auto res = analysis::diagnose({a->files, a->db, a->extend}, runs.get());
+    if (!res) throw ExitCode{fail(res.error().message, res.error().code)};
+    const dg::Diagnosis& d = res->diagnosis;
+    const dg::SimulationReport& sim = res->sim;
+    const dg::GainReport& gain = res->gain;
     if (!a->report.empty()) {
       std::ofstream out(a->report);
       if (!out) throw ExitCode{fail("--report " + a->report + ": cannot write")};

@@ -14,13 +14,14 @@
 
 #include "commands.hpp"
 #include "fit_common.hpp"
-#include "gnuplot.hpp"
+#include "soilsweep/analysis/gnuplot.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/fitting/bernstein.hpp"
 #include "soilsweep/fitting/trials.hpp"
 
 namespace soilsweep::cli {
+namespace gnuplot = analysis::gnuplot;
 namespace {
 
 using fitcmd::kKilo;

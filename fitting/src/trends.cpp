@@ -16,12 +16,6 @@ bool same_except(const GridSoil& a, const GridSoil& b, GridAxis skip) {
   return true;
 }
 
-bool all_same(const GridSoil& a, const GridSoil& b) {
-  for (std::size_t i = 0; i < kGridAxes; ++i)
-    if (!same(a.at[i], b.at[i])) return false;
-  return true;
-}
-
 void add(StepStats& s, std::vector<double>& d, double v) {
   if (!std::isfinite(v)) return;
   d.push_back(v);
@@ -96,29 +90,26 @@ double quantity_of(const GridSoil& s, Quantity q, double z_ref_m) {
   return NAN;
 }
 
-std::vector<GridSoil> average_replicates(std::span<const GridSoil> soils) {
+std::vector<GridSoil> average_replicates(std::span<const GridSoil> soils,
+                                         const std::vector<std::vector<std::size_t>>& groups) {
   std::vector<GridSoil> out;
-  std::vector<std::array<double, 4>> sums;  // ln k, n, porosity, r2
-  for (const auto& s : soils) {
-    auto it = std::find_if(out.begin(), out.end(), [&](const GridSoil& o) { return all_same(o, s); });
-    const std::array<double, 4> v{std::log(s.k_si), s.n, s.porosity, s.r2};
-    if (it == out.end()) {
-      out.push_back(s);
-      out.back().replicates = 1;
-      sums.push_back(v);
-      continue;
+  for (const auto& g : groups) {
+    if (g.empty()) continue;
+    GridSoil m = soils[g.front()];
+    std::array<double, 4> sum{};  // ln k, n, porosity, r2
+    for (const std::size_t i : g) {
+      const GridSoil& s = soils[i];
+      const std::array<double, 4> v{std::log(s.k_si), s.n, s.porosity, s.r2};
+      for (std::size_t j = 0; j < 4; ++j) sum[j] += v[j];
+      m.fit_z_max_m = std::min(m.fit_z_max_m, s.fit_z_max_m);
     }
-    const std::size_t i = static_cast<std::size_t>(it - out.begin());
-    for (std::size_t j = 0; j < 4; ++j) sums[i][j] += v[j];
-    ++it->replicates;
-    it->fit_z_max_m = std::min(it->fit_z_max_m, s.fit_z_max_m);
-  }
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    const double m = out[i].replicates;
-    out[i].k_si = std::exp(sums[i][0] / m);
-    out[i].n = sums[i][1] / m;
-    out[i].porosity = sums[i][2] / m;
-    out[i].r2 = sums[i][3] / m;
+    m.replicates = static_cast<int>(g.size());
+    const double c = m.replicates;
+    m.k_si = std::exp(sum[0] / c);
+    m.n = sum[1] / c;
+    m.porosity = sum[2] / c;
+    m.r2 = sum[3] / c;
+    out.push_back(m);
   }
   return out;
 }

@@ -54,6 +54,33 @@ v1::SchedulerMessage make_revoke(const std::string& job_key, std::uint64_t token
 JobBook::JobBook(db::Database& db, const Config& cfg, const Clock& clock)
     : db_(db), cfg_(cfg), clock_(clock), rng_(std::random_device{}()) {}
 
+void store_result(db::Database& db, db::JobRow& j, std::uint64_t lease_token, const std::string& worker_id,
+                  const v1::JobResult& result, double now) {
+  db::insert_result(db, j.id, lease_token, worker_id, result, now);
+  j.state = db::JobState::Done;
+  j.finished_at = now;
+  j.lease_expiry = 0;
+  j.last_error.clear();
+  j.worker_id = worker_id;
+  db::write_job(db, j);
+  db::refresh_sweep_states(db, now);
+}
+
+void store_final_failure(db::Database& db, db::JobRow& j, const std::string& error, double now) {
+  j.state = db::JobState::Failed;
+  j.finished_at = now;
+  j.lease_expiry = 0;
+  j.last_error = error;
+  db::write_job(db, j);
+  db::refresh_sweep_states(db, now);
+}
+
+void begin_local_attempt(db::JobRow& j, double now) {
+  j.attempts += 1;
+  j.lease_token = 1;
+  if (j.started_at == 0) j.started_at = now;
+}
+
 db::NewJob job_row(const v1::SimSpec& s, const std::string& job_key, const std::string& engine_version) {
   db::NewJob n;
   n.job_key = job_key;
@@ -203,14 +230,7 @@ std::optional<v1::SchedulerMessage> JobBook::on_result(const std::string& worker
     why = "stale lease token";
     return make_reject(m.job_key(), m.lease_token(), why);
   }
-  db::insert_result(db_, j->id, m.lease_token(), worker_id, m.result(), now);
-  j->state = db::JobState::Done;
-  j->finished_at = now;
-  j->lease_expiry = 0;
-  j->last_error.clear();
-  j->worker_id = worker_id;
-  db::write_job(db_, *j);
-  db::refresh_sweep_states(db_, now);
+  store_result(db_, *j, m.lease_token(), worker_id, m.result(), now);
   tx.commit();
   ++results_stored_;
   return make_ack(m.job_key(), m.lease_token(), v1::Ack::RESULT_STORED);

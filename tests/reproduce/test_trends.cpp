@@ -73,7 +73,7 @@ TEST(Trends, ReplicatesAverageInLogK) {
   a.porosity = 0.3, b.porosity = 0.4;
   a.fit_z_max_m = 0.2, b.fit_z_max_m = 0.1;
   const std::vector<GridSoil> v{a, b};
-  const auto r = average_replicates(v);
+  const auto r = average_replicates(v, {{0, 1}});
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0].replicates, 2);
   EXPECT_NEAR(r[0].k_si, 2e6, 1e-6);

@@ -29,9 +29,11 @@ struct GridSoil {
   double value(GridAxis a) const { return at[static_cast<std::size_t>(a)]; }
 };
 
-// Grid points with several replicate seeds become one soil: mean ln k, n, porosity and R^2, the
-// shallowest fit depth, the count in `replicates`, the first job id. Order of first appearance.
-std::vector<GridSoil> average_replicates(std::span<const GridSoil> soils);
+// Replicates become one soil: per group of indices into `soils` (which soils are one is the
+// caller's rule: analysis::replicate_groups of their specs without the seed), mean ln k, n, porosity
+// and R^2, the shallowest fit depth, the count in `replicates`, the group's first job id.
+std::vector<GridSoil> average_replicates(std::span<const GridSoil> soils,
+                                         const std::vector<std::vector<std::size_t>>& groups);
 
 // What a trend is measured on.
 enum class Quantity {

@@ -94,6 +94,15 @@ class JobBook {
   std::int64_t results_stored_ = 0;
 };
 
+// The one writer of a finished attempt (JobBook::on_result and the local runs of `diagnose
+// --extend` both store through these; call inside the caller's transaction): the result row and its
+// curve, the job done (or failed for good) with its finish time, and the sweep's state refreshed.
+void store_result(db::Database& db, db::JobRow& j, std::uint64_t lease_token, const std::string& worker_id,
+                  const v1::JobResult& result, double now);
+void store_final_failure(db::Database& db, db::JobRow& j, const std::string& error, double now);
+// A job run in this process rather than leased to a worker: one attempt under token 1.
+void begin_local_attempt(db::JobRow& j, double now);
+
 // The jobs-table row of a resolved spec: its grid coordinates, seed and canonical text (no axis values).
 db::NewJob job_row(const v1::SimSpec& spec, const std::string& job_key, const std::string& engine_version);
 

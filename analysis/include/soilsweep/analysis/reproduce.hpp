@@ -1,7 +1,9 @@
 #pragma once
-// `soilsweep reproduce` (cmd_reproduce.cpp): the paper reproduction document from a soil-response
-// database. Shared between the command (data loading, matching), its figures
-// (reproduce_figures.cpp, gnuplot) and its Markdown writer (reproduce_report.cpp).
+// `soilsweep reproduce`: the paper reproduction document from a soil-response database. The one
+// entry point is reproduce() (reproduce.cpp: data loading, figure plan, matching, claims); its
+// figures are in reproduce_figures.cpp (gnuplot), its Markdown writer in reproduce_report.cpp, the
+// fidelity table and likely reasons in reproduce_reasons.cpp, the fidelity study in
+// reproduce_fidelity.cpp.
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -9,11 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "soilsweep/analysis/result.hpp"
 #include "soilsweep/fitting/paper_claims.hpp"
 #include "soilsweep/fitting/trends.hpp"
 #include "soilsweep/proto/soilsweep.pb.h"
 
-namespace soilsweep::cli::reproduce {
+namespace soilsweep::analysis::reproduce {
 
 // One stored result of the sweep with what the document needs from its job and its JobResult.
 struct Job {
@@ -22,6 +25,7 @@ struct Job {
   std::string job_key;
   std::uint64_t seed = 0;
   v1::SimSpec spec;        // the resolved spec the job ran
+  std::string soil_key;    // analysis::soil_key(spec): replicates share it
   double porosity_mass_based = 0;
   std::int64_t spheres = 0, particles = 0, steps = 0;
   double dt_s = 0, wall_s = 0, sphere_steps_per_s = 0;
@@ -101,8 +105,27 @@ struct Inputs {
   FidelityStudy study;                     // empty without --fidelity-db
 };
 
-// Reads the fidelity-* sweeps of `db_path` (throws ExitCode with one line on a bad database).
-FidelityStudy load_fidelity_study(const std::string& db_path);
+// What `soilsweep reproduce` is asked.
+struct Request {
+  std::string db, sweep, out = "docs/reproduction.md", figures = "docs/reproduction", preset = "paper";
+  std::string fidelity_db;
+  double zmax = 0.1;
+  int job_threads = 0;
+  bool no_figures = false;
+};
+struct Outcome {
+  std::string sweep;
+  std::size_t results = 0;
+  int agree = 0, differ = 0;
+  bool figures_made = false;
+  std::string figures_problem;
+  int exit_code = 0;  // 2 when the figures could not be made (the document is written all the same)
+};
+// Loads the sweep, makes the figures and writes the document. Errors name the option.
+Result<Outcome> reproduce(const Request& req);
+
+// Reads the fidelity-* sweeps of `db_path` (one-line error on a bad database).
+Result<FidelityStudy> load_fidelity_study(const std::string& db_path);
 // Section "Coarse against higher fidelity" (empty string when there is no study).
 std::string render_fidelity_study(const Inputs& in);
 // What the study measured for the variants that change the spec field `field` (dotted path), as one
@@ -171,4 +194,4 @@ std::string render_report(const Inputs& in);
 std::string f(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 std::string hours(double s);
 
-}  // namespace soilsweep::cli::reproduce
+}  // namespace soilsweep::analysis::reproduce

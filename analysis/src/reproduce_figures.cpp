@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <fstream>
 
-#include "gnuplot.hpp"
-#include "reproduce.hpp"
+#include "soilsweep/analysis/gnuplot.hpp"
+#include "soilsweep/analysis/reproduce.hpp"
 
-namespace soilsweep::cli::reproduce {
+namespace soilsweep::analysis::reproduce {
 namespace {
 
 using fitting::GridAxis;
@@ -202,4 +202,4 @@ bool write_figures(Inputs& in) {
   return true;
 }
 
-}  // namespace soilsweep::cli::reproduce
+}  // namespace soilsweep::analysis::reproduce

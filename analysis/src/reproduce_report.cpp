@@ -7,9 +7,9 @@
 #include <ctime>
 #include <filesystem>
 
-#include "reproduce.hpp"
+#include "soilsweep/analysis/reproduce.hpp"
 
-namespace soilsweep::cli::reproduce {
+namespace soilsweep::analysis::reproduce {
 
 std::string f(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 std::string f(const char* fmt, ...) {
@@ -320,4 +320,4 @@ std::string render_report(const Inputs& in) {
   return md;
 }
 
-}  // namespace soilsweep::cli::reproduce
+}  // namespace soilsweep::analysis::reproduce

@@ -12,7 +12,7 @@
 
 extern char** environ;
 
-namespace soilsweep::cli::gnuplot {
+namespace soilsweep::analysis::gnuplot {
 
 // Executable gnuplot: $SOILSWEEP_GNUPLOT if set, else the first `gnuplot` on PATH; "" if none.
 inline std::string find() {
@@ -47,4 +47,4 @@ inline std::string quote(const std::string& s) {
   return o + "'";
 }
 
-}  // namespace soilsweep::cli::gnuplot
+}  // namespace soilsweep::analysis::gnuplot

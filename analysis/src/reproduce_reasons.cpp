@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <set>
 
-#include "reproduce.hpp"
+#include "soilsweep/analysis/reproduce.hpp"
 #include "soilsweep/spec/spec.hpp"
 
-namespace soilsweep::cli::reproduce {
+namespace soilsweep::analysis::reproduce {
 namespace {
 
 using fitting::ClaimKind;
@@ -307,4 +307,4 @@ Cost cost_of(const Inputs& in) {
   return c;
 }
 
-}  // namespace soilsweep::cli::reproduce
+}  // namespace soilsweep::analysis::reproduce

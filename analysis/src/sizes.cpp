@@ -1,4 +1,4 @@
-// particle_scale and container_effect against the database (diagnose_sim.hpp): the database's
+// particle_scale and container_effect against the database (diagnose.hpp): the database's
 // soils are grouped into series that differ only in grain size (sphere radius) or only in box size,
 // at the simulated plate diameter the measurement is matched at; fitting's size_effect decides.
 #include <algorithm>
@@ -7,9 +7,9 @@
 #include <map>
 #include <set>
 
-#include "diagnose_sim.hpp"
+#include "soilsweep/analysis/diagnose.hpp"
 
-namespace soilsweep::cli::diag {
+namespace soilsweep::analysis {
 namespace dg = fitting::diagnose;
 
 namespace {
@@ -73,4 +73,4 @@ void size_effects(dg::Diagnosis& d, const std::vector<SimSoil>& soils, const Tar
   }
 }
 
-}  // namespace soilsweep::cli::diag
+}  // namespace soilsweep::analysis

@@ -12,13 +12,13 @@
 #include <filesystem>
 #include <set>
 
-#include "common.hpp"
-#include "reproduce.hpp"
+#include "soilsweep/analysis/reproduce.hpp"
+#include "soilsweep/analysis/soils.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
 
-namespace soilsweep::cli::reproduce {
+namespace soilsweep::analysis::reproduce {
 namespace {
 
 namespace fs = std::filesystem;
@@ -112,11 +112,11 @@ Worst summarize(const FidelityStudy& st, const std::string& variant) {
 
 }  // namespace
 
-FidelityStudy load_fidelity_study(const std::string& db_path) {
+Result<FidelityStudy> load_fidelity_study(const std::string& db_path) {
   FidelityStudy st;
   st.db_path = db_path;
   if (!fs::exists(db_path))
-    throw ExitCode{fail("--fidelity-db " + db_path + ": no such file (bench/study/run-fidelity-study.sh writes it)")};
+    return Error{"--fidelity-db " + db_path + ": no such file (bench/study/run-fidelity-study.sh writes it)"};
   try {
     auto d = db::Database::open(db_path, {db::OpenMode::ReadOnly});
     db::ReadTransaction snapshot(d);
@@ -126,7 +126,11 @@ FidelityStudy load_fidelity_study(const std::string& db_path) {
       any = true;
       db::ResultFilter flt;
       flt.sweep = sw.name;
-      const auto results = db::query_results(d, flt);
+      LoadOptions lo;
+      lo.fitted_only = false;
+      lo.with_result = true;
+      lo.with_curve = false;
+      const auto runs = load_runs(d, flt, lo);
       for (const auto& j : db::jobs_of_sweep(d, sw.name)) {
         FidelityPoint p;
         p.variant = sw.name.substr(std::string(kPrefix).size());
@@ -137,14 +141,15 @@ FidelityStudy load_fidelity_study(const std::string& db_path) {
         p.diameter = j.diameter_m;
         p.fields = leaf_fields(j.spec_text);
         p.failure = j.last_error;
-        const auto r = std::find_if(results.begin(), results.end(), [&](const db::ResultView& v) { return v.job_id == j.id; });
-        if (r != results.end()) {
+        const auto run = std::find_if(runs.begin(), runs.end(), [&](const StoredRun& v) { return v.row.job_id == j.id; });
+        if (run != runs.end()) {
+          const db::ResultView* r = &run->row;
           p.done = true;
           p.fit_ok = r->fit_ok;
           if (!r->fit_ok) p.failure = "fit: " + r->fit_message;
           p.k_si = r->k_si, p.k_lo_si = r->k_lo_si, p.k_hi_si = r->k_hi_si, p.n = r->n;
           p.porosity = r->porosity, p.r2 = r->r2, p.wall_s = r->wall_s, p.spheres = r->spheres;
-          if (const auto res = db::stored_result(d, j.id)) {
+          if (const auto& res = run->result) {
             p.sphere_steps = res->sphere_steps() > 0 ? static_cast<double>(res->sphere_steps() + res->sphere_steps_reused())
                                                      : static_cast<double>(r->spheres) * static_cast<double>(r->steps);
           }
@@ -153,9 +158,9 @@ FidelityStudy load_fidelity_study(const std::string& db_path) {
         st.points.push_back(std::move(p));
       }
     }
-    if (!any) throw ExitCode{fail("--fidelity-db " + db_path + ": no sweep named fidelity-* (sweeps/fidelity/)")};
+    if (!any) return Error{"--fidelity-db " + db_path + ": no sweep named fidelity-* (sweeps/fidelity/)"};
   } catch (const db::Error& e) {
-    throw ExitCode{fail("--fidelity-db " + db_path + ": " + e.what())};
+    return Error{"--fidelity-db " + db_path + ": " + e.what()};
   }
   return st;
 }
@@ -270,4 +275,4 @@ std::string fidelity_evidence(const Inputs& in, const std::string& field) {
   return out.empty() ? out : out + ".";
 }
 
-}  // namespace soilsweep::cli::reproduce
+}  // namespace soilsweep::analysis::reproduce
