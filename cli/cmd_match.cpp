@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "fit_common.hpp"
+#include "soilsweep/analysis/soils.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/fitting/bernstein.hpp"
@@ -97,30 +98,24 @@ void register_match(CLI::App& app) {
     o.z_hi_m = a->zmax.value_or(tg.z_hi > 0 ? tg.z_hi : 0.1);
     o.use_curves = !a->no_curves;
     std::vector<Candidate> cands;
-    std::vector<db::ResultView> rows;
+    std::vector<analysis::StoredRun> runs;
     try {
       auto d = db::Database::open(a->db, {db::OpenMode::ReadOnly});
       db::ResultFilter f;
       f.diameter_m = a->diameter;
-      rows = db::query_results(d, f);
-      for (const auto& r : rows) {
-        if (!r.fit_ok) continue;
-        Candidate c{std::to_string(r.job_id), r.job_key, r.diameter_m, r.k_si, r.n, {}, {}};
-        if (o.use_curves)
-          for (const auto& p : db::curve(d, r.job_id)) {
-            c.z_m.push_back(p.sinkage_m);
-            c.p_pa.push_back(p.pressure_pa);
-          }
-        cands.push_back(std::move(c));
-      }
+      analysis::LoadOptions lo;
+      lo.with_curve = o.use_curves;
+      runs = analysis::load_runs(d, f, lo);
     } catch (const db::Error& e) {
       throw ExitCode{fail("--db " + a->db + ": " + e.what())};
     }
+    for (const auto& r : runs)
+      cands.push_back({std::to_string(r.row.job_id), r.row.job_key, r.row.diameter_m, r.row.k_si, r.row.n, r.z, r.p});
     const MatchResult res = match(tg.t, cands, o);
     if (!res.ok) throw ExitCode{fail(res.message)};
     auto porosity_of = [&](const Candidate& c) -> double {
-      for (const auto& r : rows)
-        if (std::to_string(r.job_id) == c.id) return r.porosity;
+      for (const auto& r : runs)
+        if (std::to_string(r.row.job_id) == c.id) return r.row.porosity;
       return NAN;
     };
     if (a->json) {

@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "fit_common.hpp"
 #include "soilsweep/analysis/gnuplot.hpp"
+#include "soilsweep/analysis/soils.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/fitting/bernstein.hpp"
@@ -101,21 +102,25 @@ void measured_blocks(const PlotArgs& a, std::vector<Block>& blocks) {
 void db_blocks(const PlotArgs& a, std::vector<Block>& blocks) {
   try {
     auto d = db::Database::open(a.db, {db::OpenMode::ReadOnly});
-    const auto rows = db::query_results(d, {});
+    analysis::LoadOptions lo;
+    lo.fitted_only = false;
+    lo.job_ids = a.jobs;
+    const auto runs = analysis::load_runs(d, {}, lo);
     int color = 1 + static_cast<int>(blocks.size());
     for (std::int64_t id : a.jobs) {
-      const db::ResultView* r = nullptr;
-      for (const auto& v : rows)
-        if (v.job_id == id) r = &v;
-      if (!r) throw ExitCode{fail("--job " + std::to_string(id) + ": no stored result with this job id in " + a.db)};
+      const analysis::StoredRun* run = nullptr;
+      for (const auto& v : runs)
+        if (v.row.job_id == id) run = &v;
+      if (!run) throw ExitCode{fail("--job " + std::to_string(id) + ": no stored result with this job id in " + a.db)};
+      const db::ResultView* r = &run->row;
       const std::string lc = " lc " + std::to_string(color++);
       const std::string name = "job " + std::to_string(id) + fmt(" (d = %.3f m)", r->diameter_m);
       Block c;
       double zmax = 0;
-      for (const auto& p : db::curve(d, id)) {
-        if (!(p.sinkage_m >= 0)) continue;
-        c.data += fmt("%.6g %.6g\n", p.sinkage_m * 1e3, p.pressure_pa * kKilo);
-        zmax = std::max(zmax, p.sinkage_m);
+      for (std::size_t i = 0; i < run->z.size(); ++i) {
+        if (!(run->z[i] >= 0)) continue;
+        c.data += fmt("%.6g %.6g\n", run->z[i] * 1e3, run->p[i] * kKilo);
+        zmax = std::max(zmax, run->z[i]);
       }
       c.style = "using 1:2 with points pt 6 ps 0.5" + lc;
       c.title = name + ", simulated";

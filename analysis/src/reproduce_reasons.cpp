@@ -7,6 +7,7 @@
 #include <set>
 
 #include "soilsweep/analysis/reproduce.hpp"
+#include "soilsweep/dem/clump.hpp"
 #include "soilsweep/spec/spec.hpp"
 
 namespace soilsweep::analysis::reproduce {
@@ -48,12 +49,10 @@ double mean_cube(const v1::SizeDistribution& s) {
 
 // Union volume of a clump at scale 1: three collinear spheres (radius r, spacing s) lose two lenses
 // of the neighbouring pairs; the outer pair's lens lies inside the middle sphere (PHYSICS.md 8.2).
+// Volume of one particle (the union of its spheres), by the engine's own template (dem/clump.hpp).
 double clump_volume(const v1::Particle& p) {
-  const double r = p.sphere_radius_m(), v = 4.0 / 3.0 * M_PI * r * r * r;
-  if (p.shape() != v1::TRIPLE_SPHERE) return v;
-  const double d = spacing_of(p);
-  const double lens = d < 2 * r ? M_PI * (2 * r - d) * (2 * r - d) * (d + 4 * r) / 12.0 : 0.0;
-  return 3 * v - 2 * lens;
+  const auto shape = p.shape() == v1::TRIPLE_SPHERE ? dem::Shape::TripleSphere : dem::Shape::SingleSphere;
+  return dem::make_template(shape, p.sphere_radius_m(), spacing_of(p), 1.0).volume_m3;
 }
 
 // Spheres of a homogeneous bed of this spec at a given porosity.

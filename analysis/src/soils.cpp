@@ -28,6 +28,7 @@ std::vector<StoredRun> load_runs(db::Database& d, const db::ResultFilter& f, con
   std::vector<StoredRun> out;
   for (const auto& r : db::query_results(d, f)) {
     if (o.fitted_only && (!r.fit_ok || !(r.k_si > 0))) continue;
+    if (!o.job_ids.empty() && std::find(o.job_ids.begin(), o.job_ids.end(), r.job_id) == o.job_ids.end()) continue;
     // Extended models run by diagnose are not database soils: matching them would make the next
     // run's base soil the previous run's extension (and its gain a different comparison).
     if (o.skip_diagnose_extensions && db::job_origin(d, r.job_id).sweep_name.rfind("diagnose-", 0) == 0) continue;

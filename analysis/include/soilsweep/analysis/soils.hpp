@@ -34,6 +34,7 @@ struct LoadOptions {
   bool with_result = false;  // also parse the stored JobResult
   bool with_curve = true;
   bool skip_diagnose_extensions = false;  // leave out jobs of diagnose's own sweeps ("diagnose-*")
+  std::vector<std::int64_t> job_ids;      // only these jobs (empty: every job of the filter)
 };
 // Throws db::Error on a broken database; callers turn it into an Error naming their option.
 std::vector<StoredRun> load_runs(db::Database& d, const db::ResultFilter& f, const LoadOptions& o);
