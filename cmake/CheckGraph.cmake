@@ -42,3 +42,4 @@ soilsweep_forbid(soilsweep_diagnose "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "so
 soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem")
 soilsweep_forbid(soilsweep_scheduler "soilsweep_dem" "soilsweep_worker")
 soilsweep_forbid(soilsweep_worker "SQLite" "sqlite" "soilsweep_db")
+soilsweep_forbid(soilsweep_analysis "zmq" "ZMQ" "soilsweep_worker" "soilsweep_scheduler")

@@ -25,6 +25,7 @@ PACKAGES=(
   libgtest-dev                    # GoogleTest
   libbenchmark-dev                # Google Benchmark (bench/)
   libcli11-dev                    # CLI11
+  nlohmann-json3-dev              # JSON (every --json output)
   gnuplot-nox                     # soilsweep plot
   python3-yaml                    # manifest checks in the tests
   systemd                         # systemd-analyze verify of deploy/systemd in the tests

@@ -27,7 +27,7 @@ Result<db::Database> open_db(const std::string& option, const std::string& path,
 std::vector<StoredRun> load_runs(db::Database& d, const db::ResultFilter& f, const LoadOptions& o) {
   std::vector<StoredRun> out;
   for (const auto& r : db::query_results(d, f)) {
-    if (o.fitted_only && (!r.fit_ok || !(r.k_si > 0))) continue;
+    if (o.fitted_only && !r.fit_ok) continue;  // db decided it when the result was stored
     if (!o.job_ids.empty() && std::find(o.job_ids.begin(), o.job_ids.end(), r.job_id) == o.job_ids.end()) continue;
     // Extended models run by diagnose are not database soils: matching them would make the next
     // run's base soil the previous run's extension (and its gain a different comparison).

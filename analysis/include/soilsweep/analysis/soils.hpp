@@ -30,7 +30,7 @@ struct StoredRun {
   std::vector<double> z, p, t;        // the stored trace: sinkage (m), pressure (Pa), time (s)
 };
 struct LoadOptions {
-  bool fitted_only = true;   // only results with a usable fit (fit_ok and k > 0)
+  bool fitted_only = true;   // only results with a usable fit (the stored fit_ok)
   bool with_result = false;  // also parse the stored JobResult
   bool with_curve = true;
   bool skip_diagnose_extensions = false;  // leave out jobs of diagnose's own sweeps ("diagnose-*")
