@@ -30,10 +30,10 @@ void write_export(const ExportArgs& a, std::FILE* out) {
       const auto pts = db::curve(d, rows[i].job_id);
       for (size_t k = 0; k < pts.size(); ++k) {
         const auto& p = pts[k];
-        o += (k ? ", " : "") + std::string("{\"t_s\": ") + service::json_num(p.t_s) +
-             ", \"plate_z_m\": " + service::json_num(p.plate_z_m) + ", \"force_n\": " + service::json_num(p.force_n) +
-             ", \"pressure_pa\": " + service::json_num(p.pressure_pa) +
-             ", \"sinkage_m\": " + service::json_num(p.sinkage_m) + "}";
+        o += (k ? ", " : "") + std::string("{\"t_s\": ") + service::json_num(p.t_s()) +
+             ", \"plate_z_m\": " + service::json_num(p.plate_z_m()) + ", \"force_n\": " + service::json_num(p.force_n()) +
+             ", \"pressure_pa\": " + service::json_num(p.pressure_pa()) +
+             ", \"sinkage_m\": " + service::json_num(p.sinkage_m()) + "}";
       }
       o += "]}";
       std::fprintf(out, "  %s%s\n", o.c_str(), i + 1 < rows.size() ? "," : "");
@@ -45,9 +45,9 @@ void write_export(const ExportArgs& a, std::FILE* out) {
       const auto pts = db::curve(d, r.job_id);
       for (size_t k = 0; k < pts.size(); ++k) {
         const auto& p = pts[k];
-        std::fprintf(out, "%s,%zu,%s,%s,%s,%s,%s\n", r.job_key.c_str(), k, service::json_num(p.t_s).c_str(),
-                     service::json_num(p.plate_z_m).c_str(), service::json_num(p.force_n).c_str(),
-                     service::json_num(p.pressure_pa).c_str(), service::json_num(p.sinkage_m).c_str());
+        std::fprintf(out, "%s,%zu,%s,%s,%s,%s,%s\n", r.job_key.c_str(), k, service::json_num(p.t_s()).c_str(),
+                     service::json_num(p.plate_z_m()).c_str(), service::json_num(p.force_n()).c_str(),
+                     service::json_num(p.pressure_pa()).c_str(), service::json_num(p.sinkage_m()).c_str());
       }
     }
   } else {

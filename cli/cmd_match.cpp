@@ -110,7 +110,8 @@ void register_match(CLI::App& app) {
       throw ExitCode{fail("--db " + a->db + ": " + e.what())};
     }
     for (const auto& r : runs)
-      cands.push_back({std::to_string(r.row.job_id), r.row.job_key, r.row.diameter_m, r.row.k_si, r.row.n, r.z, r.p});
+      cands.push_back({std::to_string(r.row.job_id), r.row.job_key, r.row.diameter_m, r.row.k_si, r.row.n,
+                       analysis::sinkages(r.trace), analysis::pressures(r.trace)});
     const MatchResult res = match(tg.t, cands, o);
     if (!res.ok) throw ExitCode{fail(res.message)};
     auto porosity_of = [&](const Candidate& c) -> double {

@@ -117,10 +117,10 @@ void db_blocks(const PlotArgs& a, std::vector<Block>& blocks) {
       const std::string name = "job " + std::to_string(id) + fmt(" (d = %.3f m)", r->diameter_m);
       Block c;
       double zmax = 0;
-      for (std::size_t i = 0; i < run->z.size(); ++i) {
-        if (!(run->z[i] >= 0)) continue;
-        c.data += fmt("%.6g %.6g\n", run->z[i] * 1e3, run->p[i] * kKilo);
-        zmax = std::max(zmax, run->z[i]);
+      for (const auto& p : run->trace) {
+        if (!(p.sinkage_m() >= 0)) continue;
+        c.data += fmt("%.6g %.6g\n", p.sinkage_m() * 1e3, p.pressure_pa() * kKilo);
+        zmax = std::max(zmax, p.sinkage_m());
       }
       c.style = "using 1:2 with points pt 6 ps 0.5" + lc;
       c.title = name + ", simulated";

@@ -107,7 +107,7 @@ class Obtainer {
     Obtained o;
     o.ok = true;
     o.job = std::to_string(job.id);
-    for (const auto& c : db::curve(dbh_, job.id)) { o.z.push_back(c.sinkage_m); o.p.push_back(c.pressure_pa); }
+    for (const auto& c : db::curve(dbh_, job.id)) { o.z.push_back(c.sinkage_m()); o.p.push_back(c.pressure_pa()); }
     o.raw.push_back({o.z, o.p});
     if (const auto r = db::stored_result(dbh_, job.id)) { o.k = r->fit().k_si(); o.n = r->fit().n(); }
     gain_.notes.push_back(what + ": result of job " + o.job + " reused from the database");

@@ -99,11 +99,8 @@ Status load(const Args& a, Inputs& in) {
       j.started_at = row->started_at;
       j.finished_at = row->finished_at;
       Curve c;
-      for (std::size_t i = 0; i < run.z.size(); ++i) {
-        if (!(run.z[i] >= 0)) continue;
-        c.z_m.push_back(run.z[i]);
-        c.p_pa.push_back(run.p[i]);
-      }
+      for (auto& p : run.trace)
+        if (p.sinkage_m() >= 0) c.push_back(std::move(p));
       in.curves[r.job_id] = std::move(c);
       in.jobs.push_back(std::move(j));
     }
@@ -213,7 +210,8 @@ void field_match(Inputs& in, double zmax) {
   for (const auto& j : in.jobs) {
     if (!close(j.soil.value(GridAxis::diameter), m.diameter_m)) continue;
     const Curve& c = in.curves.at(j.job_id);
-    cands.push_back({std::to_string(j.job_id), "", j.soil.value(GridAxis::diameter), j.soil.k_si, j.soil.n, c.z_m, c.p_pa});
+    cands.push_back({std::to_string(j.job_id), "", j.soil.value(GridAxis::diameter), j.soil.k_si, j.soil.n, sinkages(c),
+                     pressures(c)});
     of.push_back(&j);
     zfit = std::min(zfit, j.soil.fit_z_max_m);
   }

@@ -35,12 +35,18 @@ std::string law_rows(double k, double n, double zmax) {
 
 std::string point_rows(const Curve& c) {
   std::string s;
-  for (std::size_t i = 0; i < c.z_m.size(); ++i) s += fmt("%.6g %.6g\n", c.z_m[i] * kMm, c.p_pa[i] * kKpa);
+  for (const auto& p : c) s += fmt("%.6g %.6g\n", p.sinkage_m() * kMm, p.pressure_pa() * kKpa);
   return s;
 }
 
-double curve_zmax(const Curve& c) { return c.z_m.empty() ? 0.0 : *std::max_element(c.z_m.begin(), c.z_m.end()); }
-double curve_pmax(const Curve& c) { return c.p_pa.empty() ? 0.0 : *std::max_element(c.p_pa.begin(), c.p_pa.end()); }
+double curve_zmax(const Curve& c) {
+  const auto by_z = [](const v1::TracePoint& a, const v1::TracePoint& b) { return a.sinkage_m() < b.sinkage_m(); };
+  return c.empty() ? 0.0 : std::max_element(c.begin(), c.end(), by_z)->sinkage_m();
+}
+double curve_pmax(const Curve& c) {
+  const auto by_p = [](const v1::TracePoint& a, const v1::TracePoint& b) { return a.pressure_pa() < b.pressure_pa(); };
+  return c.empty() ? 0.0 : std::max_element(c.begin(), c.end(), by_p)->pressure_pa();
+}
 
 struct Files {
   std::string base, png, dat, gp;
@@ -132,8 +138,8 @@ std::string match_script(const Inputs& in, const Files& files, std::string& data
     if (!j || (i == 1 && j == m.eq6)) continue;
     const Curve& c = curve_of(in, j->job_id);
     std::string pts;
-    for (std::size_t p = 0; p < c.z_m.size(); ++p)
-      if (c.z_m[p] <= zmax * 1.0000001) pts += fmt("%.6g %.6g\n", c.z_m[p] * kMm, c.p_pa[p] * kKpa);
+    for (const auto& p : c)
+      if (p.sinkage_m() <= zmax * 1.0000001) pts += fmt("%.6g %.6g\n", p.sinkage_m() * kMm, p.pressure_pa() * kKpa);
     data += fmt("# block %.0f: job %.0f\n", block, static_cast<double>(j->job_id)) + pts + "\n\n";
     data += fmt("# block %.0f: fit\n", block + 1) + law_rows(j->soil.k_si, j->soil.n, zmax) + "\n\n";
     const std::string who = (i == 1 || m.l2 != m.eq6) ? picks[i].second : std::string("Eq. 6 and L2");

@@ -39,15 +39,24 @@ std::vector<StoredRun> load_runs(db::Database& d, const db::ResultFilter& f, con
       s.has_spec = google::protobuf::TextFormat::ParseFromString(s.job.spec_text, &s.spec);
     }
     if (o.with_result) s.result = db::stored_result(d, r.job_id);
-    if (o.with_curve)
-      for (const auto& c : db::curve(d, r.job_id)) {
-        s.t.push_back(c.t_s);
-        s.z.push_back(c.sinkage_m);
-        s.p.push_back(c.pressure_pa);
-      }
+    if (o.with_curve) s.trace = db::curve(d, r.job_id);
     out.push_back(std::move(s));
   }
   return out;
+}
+
+std::vector<double> sinkages(const std::vector<v1::TracePoint>& trace) {
+  std::vector<double> v;
+  v.reserve(trace.size());
+  for (const auto& t : trace) v.push_back(t.sinkage_m());
+  return v;
+}
+
+std::vector<double> pressures(const std::vector<v1::TracePoint>& trace) {
+  std::vector<double> v;
+  v.reserve(trace.size());
+  for (const auto& t : trace) v.push_back(t.pressure_pa());
+  return v;
 }
 
 std::string soil_key(v1::SimSpec s, bool clear_diameter, bool clear_grain, bool clear_box) {
@@ -146,8 +155,8 @@ std::vector<SimSoil> load_soils(db::Database& d) {
     s.diameter_m = r.diameter_m;
     s.k = r.k_si;
     s.n = r.n;
-    s.z = run.z;
-    s.p = run.p;
+    s.z = sinkages(run.trace);
+    s.p = pressures(run.trace);
     s.has_spec = run.has_spec;
     if (s.has_spec) {  // the grain size is a database axis too (finer-particle extensions, layered beds)
       s.spec = run.spec;

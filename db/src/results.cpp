@@ -7,11 +7,16 @@ namespace soilsweep::db {
 void insert_result(Database& db, std::int64_t job_id, std::uint64_t lease_token,
                    std::string_view worker_id, const v1::JobResult& r, double now) {
   const auto& f = r.fit();
-  const bool ok = f.points() > 0 && std::isfinite(f.k_si()) && std::isfinite(f.n()) && f.k_si() > 0;
+  // Whether the fit is usable was decided once, by the fitting stage: it fills the fit (points > 0)
+  // only for a fit it accepts (worker/src/dem_job.cpp); db reads that decision.
+  const bool ok = f.points() > 0;
   const double nan = NAN;
   auto fit = [&](double v) { return ok ? v : nan; };
+  // The trace is stored once, as the curve rows; the blob holds the rest of the result.
+  v1::JobResult rest = r;
+  rest.clear_trace();
   std::string pb;
-  if (!r.SerializeToString(&pb)) throw Error("insert_result: cannot serialise JobResult");
+  if (!rest.SerializeToString(&pb)) throw Error("insert_result: cannot serialise JobResult");
   Statement st(db,
                "INSERT INTO results (job_id, lease_token, worker_id, fit_ok, fit_message, k_si, k_ci95_lo_si, "
                "k_ci95_hi_si, k_se_si, n, n_ci95_lo, n_ci95_hi, n_se, r2, rmse_pa, fit_points, fit_z_min_m, "
@@ -60,6 +65,9 @@ std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id) {
   if (!st.step()) return std::nullopt;
   v1::JobResult r;
   if (!r.ParseFromString(st.blob(0))) throw Error("stored result of job " + std::to_string(job_id) + " is corrupt");
+  // The trace from the curve rows (results stored before schema 1.2 of the blob carried it twice).
+  r.clear_trace();
+  for (auto& p : curve(db, job_id)) *r.add_trace() = std::move(p);
   return r;
 }
 
@@ -133,12 +141,19 @@ std::vector<ResultView> query_results(Database& db, const ResultFilter& f) {
   return out;
 }
 
-std::vector<CurvePoint> curve(Database& db, std::int64_t job_id) {
+std::vector<v1::TracePoint> curve(Database& db, std::int64_t job_id) {
   Statement st(db,
                "SELECT t_s, plate_z_m, force_n, pressure_pa, sinkage_m FROM curves WHERE job_id = ? ORDER BY idx");
   st.bind(1, job_id);
-  std::vector<CurvePoint> out;
-  while (st.step()) out.push_back({st.f64(0), st.f64(1), st.f64(2), st.f64(3), st.f64(4)});
+  std::vector<v1::TracePoint> out;
+  while (st.step()) {
+    v1::TracePoint& p = out.emplace_back();
+    p.set_t_s(st.f64(0));
+    p.set_plate_z_m(st.f64(1));
+    p.set_force_n(st.f64(2));
+    p.set_pressure_pa(st.f64(3));
+    p.set_sinkage_m(st.f64(4));
+  }
   return out;
 }
 

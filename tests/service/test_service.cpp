@@ -97,7 +97,7 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
     EXPECT_EQ(pb->porosity(), r.porosity);
     const auto cv = db::curve(d, r.job_id);
     ASSERT_EQ(static_cast<int>(cv.size()), pb->trace_size());
-    for (size_t i = 0; i < cv.size(); ++i) EXPECT_EQ(cv[i].pressure_pa, pb->trace(static_cast<int>(i)).pressure_pa());
+    for (size_t i = 0; i < cv.size(); ++i) EXPECT_EQ(cv[i].pressure_pa(), pb->trace(static_cast<int>(i)).pressure_pa());
     EXPECT_TRUE(r.fit_ok) << r.job_key;
     EXPECT_GT(r.k_si, 0);
     EXPECT_GT(r.porosity, 0.2);

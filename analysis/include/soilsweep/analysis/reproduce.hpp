@@ -37,9 +37,8 @@ struct Job {
   double started_at = 0, finished_at = 0;
 };
 
-struct Curve {
-  std::vector<double> z_m, p_pa;  // sinkage >= 0 and pressure
-};
+// A job's stored trace, the points with sinkage >= 0.
+using Curve = std::vector<v1::TracePoint>;
 
 // One figure in the layout of the paper's Figures 10-13.
 struct Figure {

@@ -27,8 +27,11 @@ struct StoredRun {
   v1::SimSpec spec;                   // the job's canonical spec as stored
   bool has_spec = false;              // false when the stored spec text does not parse
   std::optional<v1::JobResult> result;  // the stored JobResult (with_result)
-  std::vector<double> z, p, t;        // the stored trace: sinkage (m), pressure (Pa), time (s)
+  std::vector<v1::TracePoint> trace;  // the stored trace (the one trace form from worker to db)
 };
+// Columns of a trace: sinkage (m) and pressure (Pa), in recording order.
+std::vector<double> sinkages(const std::vector<v1::TracePoint>& trace);
+std::vector<double> pressures(const std::vector<v1::TracePoint>& trace);
 struct LoadOptions {
   bool fitted_only = true;   // only results with a usable fit (the stored fit_ok)
   bool with_result = false;  // also parse the stored JobResult

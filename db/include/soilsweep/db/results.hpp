@@ -12,13 +12,15 @@
 namespace soilsweep::db {
 
 // Inserts the result row and its curve (call inside the caller's transaction, with the job update).
+// The trace is stored once, as the curve rows; the result blob holds everything else.
 void insert_result(Database& db, std::int64_t job_id, std::uint64_t lease_token,
                    std::string_view worker_id, const v1::JobResult& r, double now);
 
 // Token of the attempt whose result is stored, or nullopt when the job has no result.
 std::optional<std::uint64_t> stored_result_token(Database& db, std::int64_t job_id);
 
-std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id);  // as received
+// As received (the trace read back from the curve rows).
+std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id);
 
 // One result joined with its job: what `query` and `export` show. SI units.
 struct ResultView {
@@ -47,9 +49,8 @@ struct ResultFilter {
 
 std::vector<ResultView> query_results(Database& db, const ResultFilter& f = {});
 
-struct CurvePoint {
-  double t_s, plate_z_m, force_n, pressure_pa, sinkage_m;
-};
-std::vector<CurvePoint> curve(Database& db, std::int64_t job_id);
+// The stored trace of a job in the wire form (one trace type from the worker to the database: the
+// engine's dem::TraceSample becomes a v1::TracePoint once, in worker::make_job_result).
+std::vector<v1::TracePoint> curve(Database& db, std::int64_t job_id);
 
 }  // namespace soilsweep::db
