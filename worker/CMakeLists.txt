@@ -1,7 +1,7 @@
 # soilsweep worker module (see docs/DESIGN.md).
 
 # --- SimSpec -> dem::Config: the one place where the engine's config is built (owned with dem/) ---
-add_library(soilsweep_simconfig STATIC sim_config.cpp)
+add_library(soilsweep_simconfig STATIC src/sim_config.cpp)
 target_include_directories(soilsweep_simconfig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_simconfig PUBLIC soilsweep_dem soilsweep_proto PRIVATE soilsweep_flags)
 

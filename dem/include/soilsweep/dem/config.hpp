@@ -1,6 +1,6 @@
 #pragma once
 // The one plain configuration struct of the DEM engine. SI units everywhere; every field has its
-// unit and default in the comment. Built from a SimSpec only in worker/sim_config.cpp
+// unit and default in the comment. Built from a SimSpec only in worker/src/sim_config.cpp
 // (soilsweep::worker::to_dem_config); tests and benchmarks may fill it directly.
 // The open modelling choices of PHYSICS.md section 14 are fields here, each defaulting to the
 // recommended choice.
