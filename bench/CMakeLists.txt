@@ -8,7 +8,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/peers.cmake)
 # CURVE cost per job's traffic and per connection (deploy issue; bench/multihost_throughput.sh runs the
 # whole service on 3 loopback "nodes").
 add_executable(curve_bench curve_bench.cpp)
-target_link_libraries(curve_bench PRIVATE soilsweep_scheduler soilsweep_curve_keys soilsweep_flags spdlog::spdlog
+target_link_libraries(curve_bench PRIVATE soilsweep_scheduler soilsweep_transport soilsweep_flags spdlog::spdlog
                       benchmark::benchmark)
 
 # Service: scheduler overhead per job and jobs/s with 8 workers (bench/service/).

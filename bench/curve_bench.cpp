@@ -18,10 +18,10 @@
 #include <zmq_addon.hpp>
 
 #include "soilsweep/scheduler/curve_auth.hpp"
-#include "soilsweep/scheduler/curve_keys.hpp"
+#include "soilsweep/transport/curve_keys.hpp"
 
 namespace {
-namespace curve = soilsweep::scheduler::curve;
+namespace curve = soilsweep::transport::curve;
 
 struct Pair {
   explicit Pair(bool with_curve) : router(ctx, zmq::socket_type::router), dealer(ctx, zmq::socket_type::dealer) {

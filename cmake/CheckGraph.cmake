@@ -40,5 +40,9 @@ soilsweep_forbid(soilsweep_dem "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilswe
 soilsweep_forbid(soilsweep_fitting "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
 soilsweep_forbid(soilsweep_diagnose "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
 soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem")
+# Shared by both ends of a connection: ZeroMQ only.
+soilsweep_forbid(soilsweep_transport "protobuf" "soilsweep_proto" "soilsweep_spec" "SQLite" "sqlite" "soilsweep_db"
+                 "soilsweep_dem" "soilsweep_scheduler" "soilsweep_worker")
+# Neither end of the worker protocol depends on the other.
 soilsweep_forbid(soilsweep_scheduler "soilsweep_dem" "soilsweep_worker")
-soilsweep_forbid(soilsweep_worker "SQLite" "sqlite" "soilsweep_db")
+soilsweep_forbid(soilsweep_worker "SQLite" "sqlite" "soilsweep_db" "soilsweep_scheduler")

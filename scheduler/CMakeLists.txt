@@ -11,11 +11,7 @@ add_library(soilsweep_scheduler STATIC
 )
 target_include_directories(soilsweep_scheduler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_scheduler PUBLIC soilsweep_spec soilsweep_proto PRIVATE soilsweep_flags)
-target_link_libraries(soilsweep_scheduler PUBLIC soilsweep_zmq PRIVATE spdlog::spdlog)
+target_link_libraries(soilsweep_scheduler PUBLIC soilsweep_zmq soilsweep_transport PRIVATE spdlog::spdlog)
 target_link_libraries(soilsweep_scheduler PUBLIC soilsweep_db)
-
-# CURVE key files and socket options (header-only, curve_keys.hpp): for worker/ and cli/, which use it
-# without linking soilsweep_scheduler (and so without db/). Transport security, deploy issue.
-add_library(soilsweep_curve_keys INTERFACE)
-target_include_directories(soilsweep_curve_keys INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(soilsweep_curve_keys INTERFACE soilsweep_zmq)
+# The CURVE key files and socket options are in transport/ (soilsweep_transport): the worker uses
+# them too and must not link soilsweep_scheduler.

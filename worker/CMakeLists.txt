@@ -14,5 +14,5 @@ add_library(soilsweep_worker STATIC
 )
 target_include_directories(soilsweep_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_worker
-  PUBLIC soilsweep_proto soilsweep_spec soilsweep_dem soilsweep_zmq soilsweep_curve_keys
+  PUBLIC soilsweep_proto soilsweep_spec soilsweep_dem soilsweep_zmq soilsweep_transport
   PRIVATE soilsweep_simconfig soilsweep_fitting soilsweep_flags spdlog::spdlog)

@@ -6,7 +6,7 @@ add_executable(deploy_tests
   backup_test.cpp
   multihost_test.cpp
 )
-target_link_libraries(deploy_tests PRIVATE soilsweep_flags soilsweep_scheduler soilsweep_curve_keys
+target_link_libraries(deploy_tests PRIVATE soilsweep_flags soilsweep_scheduler soilsweep_transport
                       SQLite::SQLite3 GTest::gtest_main)
 target_compile_definitions(deploy_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(deploy_tests soilsweep)

@@ -10,12 +10,12 @@
 
 #include "deploy_util.hpp"
 #include "soilsweep/scheduler/curve_auth.hpp"
-#include "soilsweep/scheduler/curve_keys.hpp"
+#include "soilsweep/transport/curve_keys.hpp"
 
 namespace soilsweep::test {
 namespace {
 
-namespace curve = scheduler::curve;
+namespace curve = transport::curve;
 using namespace std::chrono_literals;
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }

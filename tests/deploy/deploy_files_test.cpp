@@ -8,12 +8,12 @@
 
 #include "deploy_util.hpp"
 #include "soilsweep/scheduler/curve_auth.hpp"
-#include "soilsweep/scheduler/curve_keys.hpp"
+#include "soilsweep/transport/curve_keys.hpp"
 
 namespace soilsweep::test {
 namespace {
 
-namespace curve = scheduler::curve;
+namespace curve = transport::curve;
 
 void check(const std::string& what, const std::string& extra = "") {
   std::string out;

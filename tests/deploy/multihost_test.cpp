@@ -12,12 +12,12 @@
 
 #include "deploy_util.hpp"
 #include "soilsweep/scheduler/client.hpp"
-#include "soilsweep/scheduler/curve_keys.hpp"
+#include "soilsweep/transport/curve_keys.hpp"
 
 namespace soilsweep::test {
 namespace {
 
-namespace curve = scheduler::curve;
+namespace curve = transport::curve;
 using namespace std::chrono_literals;
 
 const std::string kSched = "127.0.0.2";

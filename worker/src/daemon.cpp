@@ -150,7 +150,7 @@ class Daemon {
     sock_ = std::make_unique<zmq::socket_t>(ctx_, zmq::socket_type::dealer);
     sock_->set(zmq::sockopt::linger, opt_.linger_ms);
     sock_->set(zmq::sockopt::maxmsgsize, opt_.max_message_bytes);
-    scheduler::curve::apply_client(*sock_, opt_.curve);  // CURVE (deploy issue)
+    transport::curve::apply_client(*sock_, opt_.curve);  // CURVE (deploy issue)
     sock_->set(zmq::sockopt::reconnect_ivl, static_cast<int>(opt_.reconnect_initial_s * 1000));
     sock_->set(zmq::sockopt::reconnect_ivl_max, static_cast<int>(opt_.reconnect_max_s * 1000));
     sock_->connect(opt_.endpoint);

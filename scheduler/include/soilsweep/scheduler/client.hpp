@@ -4,7 +4,7 @@
 #include <string>
 
 #include "soilsweep/proto/protocol.pb.h"
-#include "soilsweep/scheduler/curve_keys.hpp"
+#include "soilsweep/scheduler/curve_keys.hpp"  // transport/curve_keys.hpp and the scheduler::curve alias
 
 namespace soilsweep::scheduler {
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "soilsweep/proto/protocol.hpp"
-#include "soilsweep/scheduler/curve_keys.hpp"  // header-only (soilsweep_curve_keys), no scheduler link
+#include "soilsweep/transport/curve_keys.hpp"  // header-only (soilsweep_transport), no scheduler link
 #include "soilsweep/worker/job_runner.hpp"
 
 namespace soilsweep::worker {
@@ -40,7 +40,7 @@ struct Options {
   double give_up_after_s = 0;  // > 0: exit kExitSchedulerLost after this long unheard and holding no running job
   int linger_ms = kDefaultLingerMs;
   std::int64_t max_message_bytes = protocol::kDefaultMaxMessageBytes;
-  scheduler::curve::ClientKeys curve;  // CURVE keys (deploy issue); default = plain socket
+  transport::curve::ClientKeys curve;  // CURVE keys (deploy issue); default = plain socket
 };
 
 std::string default_worker_id();
