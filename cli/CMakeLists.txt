@@ -33,8 +33,8 @@ target_link_libraries(soilsweep PRIVATE soilsweep_flags soilsweep_spec soilsweep
                       CLI11::CLI11 spdlog::spdlog)
 # run/verify (DEM engine): the engine and the SimSpec -> Config mapping.
 target_link_libraries(soilsweep PRIVATE soilsweep_simconfig soilsweep_dem)
-# keygen/health/backup (deploy): CURVE key helpers (transport/) and the SQLite online backup API.
-target_link_libraries(soilsweep PRIVATE soilsweep_transport SQLite::SQLite3)
+# keygen/health (deploy): CURVE key helpers (transport/). backup goes through db/ (db::backup).
+target_link_libraries(soilsweep PRIVATE soilsweep_transport)
 # scheduler/worker/submit/status/cancel/sweep/query/export (sweep service).
 target_link_libraries(soilsweep PRIVATE soilsweep_worker soilsweep_db)
 # fit/match/plot (fitting): laws, preprocessing, matching.

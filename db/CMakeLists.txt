@@ -1,5 +1,6 @@
 # soilsweep db module (see docs/DESIGN.md): the SQLite soil-response database.
 add_library(soilsweep_db STATIC
+  src/backup.cpp
   src/database.cpp
   src/schema.cpp
   src/jobs.cpp
