@@ -39,7 +39,15 @@ endfunction()
 soilsweep_forbid(soilsweep_dem "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db")
 soilsweep_forbid(soilsweep_fitting "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
 soilsweep_forbid(soilsweep_diagnose "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
-soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem")
+# db/ stores the JobResult blob as received, so it may use the generated messages (soilsweep_proto),
+# but not the spec library or any service module.
+soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem" "soilsweep_spec" "soilsweep_transport" "soilsweep_scheduler"
+                 "soilsweep_worker")
+# The spec library: the generated messages and dem/'s header-only formulas (soilsweep_physics), not the engine.
+soilsweep_forbid(soilsweep_spec "soilsweep_dem$" "zmq" "ZMQ" "SQLite" "sqlite" "soilsweep_db" "soilsweep_transport"
+                 "soilsweep_scheduler" "soilsweep_worker")
+# Header-only formulas: they link nothing.
+soilsweep_forbid(soilsweep_physics ".")
 # Shared by both ends of a connection: ZeroMQ only.
 soilsweep_forbid(soilsweep_transport "protobuf" "soilsweep_proto" "soilsweep_spec" "SQLite" "sqlite" "soilsweep_db"
                  "soilsweep_dem" "soilsweep_scheduler" "soilsweep_worker")

@@ -1,4 +1,11 @@
 # soilsweep dem module (see docs/DESIGN.md): the DEM engine. No ZeroMQ, SQLite or Protobuf here.
+
+# Header-only formulas of the engine that modules which may not link it use too (the spec library's
+# validation): the Rayleigh time and the stability limit (physics/include/soilsweep/dem/rayleigh.hpp).
+# Links nothing (cmake/CheckGraph.cmake).
+add_library(soilsweep_physics INTERFACE)
+target_include_directories(soilsweep_physics INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/physics/include)
+
 add_library(soilsweep_dem STATIC
   src/bed.cpp
   src/checkpoint.cpp
@@ -15,7 +22,7 @@ add_library(soilsweep_dem STATIC
   src/world.cpp
 )
 target_include_directories(soilsweep_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(soilsweep_dem PUBLIC OpenMP::OpenMP_CXX PRIVATE soilsweep_flags spdlog::spdlog)
+target_link_libraries(soilsweep_dem PUBLIC OpenMP::OpenMP_CXX soilsweep_physics PRIVATE soilsweep_flags spdlog::spdlog)
 # The force loop is the hot path: let the compiler contract multiply-adds (still deterministic
 # for a given binary and thread count).
 target_compile_options(soilsweep_dem PRIVATE $<$<CONFIG:Release>:-O3>)

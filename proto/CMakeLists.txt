@@ -16,9 +16,11 @@ target_link_libraries(soilsweep_proto PUBLIC protobuf::libprotobuf)
 add_library(soilsweep_spec STATIC
   spec/load.cpp
   spec/set.cpp
+  spec/ranges.cpp
   spec/validate.cpp
   spec/canonical.cpp
 )
 target_compile_definitions(soilsweep_spec PRIVATE SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(soilsweep_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(soilsweep_spec PUBLIC soilsweep_proto PRIVATE soilsweep_flags)
+# soilsweep_physics: dem/'s header-only Rayleigh-time formula (no engine link; docs/DESIGN.md).
+target_link_libraries(soilsweep_spec PUBLIC soilsweep_proto soilsweep_physics PRIVATE soilsweep_flags)

@@ -1,4 +1,10 @@
 // Config checks, Rayleigh time and the stability limit.
+//
+// validate() asserts the engine's own invariants for callers that fill a Config directly (tests,
+// benchmarks). The ranges a user sees are the spec's (proto/spec/ranges.cpp, checked before a
+// SimSpec becomes a Config); every check here must be implied by them (the same range, or a weaker one
+// such as eepa.slope_exponent > 0 against the spec's [1, 2]), never stricter, so that a spec the
+// validator accepts is never refused here.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -52,7 +58,7 @@ void check_particle(const ParticleTemplate& p, const std::string& f) {
 }  // namespace
 
 double rayleigh_time(double r, const Material& m) {
-  return M_PI * r * std::sqrt(m.density_kg_m3 / m.shear_modulus_pa) / (0.1631 * m.poisson_ratio + 0.8766);
+  return rayleigh_time_s(r, m.density_kg_m3, m.shear_modulus_pa, m.poisson_ratio);
 }
 
 namespace {
@@ -104,7 +110,7 @@ double max_stable_time_step(const Config& cfg) {
     const ParticleTemplate& p = l.particle ? *l.particle : cfg.particle;
     t = std::min(t, rayleigh_time(s * smallest_radius(p), m));
   }
-  return 0.5 * t;
+  return kMaxRayleighFraction * t;
 }
 
 double penetration_time_step(const Config& cfg) {
@@ -133,8 +139,9 @@ void validate(const Config& cfg) {
   require(b.precompression_m >= 0 && b.precompression_m < b.top_layer_height_m, "bed.precompression_m",
           "must be in [0, top_layer_height_m)");
   require(b.precompression_m == 0 || b.compression_speed_m_s > 0, "bed.compression_speed_m_s", "must be > 0");
-  require(b.settle_max_time_s > 0, "bed.settle_max_time_s", "must be > 0");
-  require(b.settle_ke_per_particle_j > 0, "bed.settle_ke_per_particle_j", "must be > 0");
+  // >= 0 as the spec's table (proto/spec/ranges.cpp): a rest stage ends at its time limit, at rest or not.
+  require(b.settle_max_time_s >= 0, "bed.settle_max_time_s", "must be >= 0");
+  require(b.settle_ke_per_particle_j >= 0, "bed.settle_ke_per_particle_j", "must be >= 0");
   require(b.rest_balance_tolerance > 0 && b.rest_balance_tolerance < 1, "bed.rest_balance_tolerance",
           "must be in (0, 1)");
   require(b.porosity_region_fraction > 0 && b.porosity_region_fraction <= 1, "bed.porosity_region_fraction",
@@ -153,8 +160,8 @@ void validate(const Config& cfg) {
     if (b.layers[i].particle) check_particle(*b.layers[i].particle, f + ".particle");
   }
   const auto& v = cfg.bevameter;
-  require(v.diameter_m > 0 && v.diameter_m < std::min(b.box_length_x_m, b.box_length_y_m), "bevameter.diameter_m",
-          "must be > 0 and smaller than the box");
+  require(v.diameter_m > 0 && v.diameter_m <= std::min(b.box_length_x_m, b.box_length_y_m), "bevameter.diameter_m",
+          "must be in (0, box width]");
   require(v.speed_m_s > 0, "bevameter.speed_m_s", "must be > 0");
   require(v.duration_s > 0, "bevameter.duration_s", "must be > 0");
   require(v.save_interval_s > 0, "bevameter.save_interval_s", "must be > 0");
@@ -173,7 +180,7 @@ void validate(const Config& cfg) {
   if (dt > lim)
     throw Error("numerics.time_step_s: " + std::to_string(dt) + " s is above the stability limit " +
                 std::to_string(lim) + " s (0.5 x Rayleigh time of the smallest capped sphere)");
-  require(n.penetration_rayleigh_fraction >= 0 && n.penetration_rayleigh_fraction <= 0.5,
+  require(n.penetration_rayleigh_fraction >= 0 && n.penetration_rayleigh_fraction <= kMaxRayleighFraction,
           "numerics.penetration_rayleigh_fraction", "must be in [0, 0.5] (0 = the bed's step; 0.5 = stability limit)");
   require(cfg.gravity_m_s2 >= 0, "gravity_m_s2", "must be >= 0");
 }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "soilsweep/dem/rayleigh.hpp"  // rayleigh_time_s, kMaxRayleighFraction
+
 namespace soilsweep::dem {
 
 enum class ContactLaw { HertzMindlin, Eepa };
@@ -165,13 +167,14 @@ struct Config {
 // The config the engine runs for cfg's coarse-graining scale (PHYSICS.md 13.1); its scale is 1.
 Config coarse_grained(const Config& cfg);
 
-// Rayleigh time (PHYSICS.md 7) of a sphere of radius r: pi r sqrt(rho/G) / (0.1631 nu + 0.8766).
+// Rayleigh time (PHYSICS.md 7) of a sphere of radius r: pi r sqrt(rho/G) / (0.1631 nu + 0.8766)
+// (the formula: rayleigh_time_s in rayleigh.hpp, shared with the spec validator).
 double rayleigh_time(double radius_m, const Material& m);
 // The smallest component-sphere radius any particle of cfg can have (capped distribution, coarse-
 // graining scale applied).
 double smallest_sphere_radius(const Config& cfg);
-// Stability limit used by the engine and the spec validator: dt must not exceed
-// 0.5 * Rayleigh time of the smallest capped sphere (over all layer materials).
+// Stability limit used by the engine: dt must not exceed kMaxRayleighFraction (0.5, rayleigh.hpp) x
+// Rayleigh time of the smallest capped sphere (over all layer materials).
 double max_stable_time_step(const Config& cfg);
 // The time step a run of cfg uses (given, or fraction of the Rayleigh time).
 double time_step(const Config& cfg);

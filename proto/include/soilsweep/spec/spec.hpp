@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "soilsweep/dem/rayleigh.hpp"  // header-only (soilsweep_physics): the Rayleigh-time formula
 #include "soilsweep/proto/soilsweep.pb.h"
 
 namespace soilsweep::spec {
@@ -40,14 +41,16 @@ void set_field(google::protobuf::Message& msg, const std::string& path, const st
 void check_field_path(const google::protobuf::Descriptor& desc, const std::string& path,
                       const std::string& where);
 
-// Rayleigh time of the smallest sphere (PHYSICS.md section 7), s.
+// Rayleigh time of the smallest sphere (PHYSICS.md section 7), s: the smallest capped radius of any
+// particle, with each material of the spec (the formula is dem::rayleigh_time_s, rayleigh.hpp).
 double rayleigh_time_s(const v1::SimSpec& s);
 // The time step a run will use: numerics.time_step_s, or rayleigh_fraction x Rayleigh time.
 double effective_time_step_s(const v1::SimSpec& s);
 // Stability limit used by validation and by the engine: dt <= kMaxRayleighFraction x Rayleigh time.
-inline constexpr double kMaxRayleighFraction = 0.5;
+inline constexpr double kMaxRayleighFraction = dem::kMaxRayleighFraction;
 
-// Throws SpecError naming `where` (file), the field path and the allowed range.
+// Throws SpecError naming `where` (file), the field path and the allowed range. The ranges are the
+// table of ranges.hpp.
 void validate(const v1::SimSpec& s, const std::string& where);
 
 // Canonical text: text format, fields in number order, defaults omitted, shortest round-trip
