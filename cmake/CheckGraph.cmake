@@ -39,7 +39,20 @@ endfunction()
 soilsweep_forbid(soilsweep_dem "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db")
 soilsweep_forbid(soilsweep_fitting "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
 soilsweep_forbid(soilsweep_diagnose "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
-soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem")
+# db/ stores the JobResult blob as received, so it may use the generated messages (soilsweep_proto),
+# but not the spec library or any service module.
+soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem" "soilsweep_spec" "soilsweep_transport" "soilsweep_scheduler"
+                 "soilsweep_worker")
+# The spec library: the generated messages and dem/'s header-only formulas (soilsweep_physics), not the engine.
+soilsweep_forbid(soilsweep_spec "soilsweep_dem$" "zmq" "ZMQ" "SQLite" "sqlite" "soilsweep_db" "soilsweep_transport"
+                 "soilsweep_scheduler" "soilsweep_worker")
+# Header-only formulas: they link nothing.
+soilsweep_forbid(soilsweep_physics ".")
+# Shared by both ends of a connection: ZeroMQ only.
+soilsweep_forbid(soilsweep_transport "protobuf" "soilsweep_proto" "soilsweep_spec" "SQLite" "sqlite" "soilsweep_db"
+                 "soilsweep_dem" "soilsweep_scheduler" "soilsweep_worker")
+# Neither end of the worker protocol depends on the other.
 soilsweep_forbid(soilsweep_scheduler "soilsweep_dem" "soilsweep_worker")
-soilsweep_forbid(soilsweep_worker "SQLite" "sqlite" "soilsweep_db")
-soilsweep_forbid(soilsweep_analysis "zmq" "ZMQ" "soilsweep_worker" "soilsweep_scheduler")
+soilsweep_forbid(soilsweep_worker "SQLite" "sqlite" "soilsweep_db" "soilsweep_scheduler")
+# analysis/ runs simulations only through the RunService that cli/ plugs in.
+soilsweep_forbid(soilsweep_analysis "zmq" "ZMQ" "soilsweep_worker" "soilsweep_scheduler" "soilsweep_transport")

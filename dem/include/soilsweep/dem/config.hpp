@@ -1,6 +1,6 @@
 #pragma once
 // The one plain configuration struct of the DEM engine. SI units everywhere; every field has its
-// unit and default in the comment. Built from a SimSpec only in worker/sim_config.cpp
+// unit and default in the comment. Built from a SimSpec only in worker/src/sim_config.cpp
 // (soilsweep::worker::to_dem_config); tests and benchmarks may fill it directly.
 // The open modelling choices of PHYSICS.md section 14 are fields here, each defaulting to the
 // recommended choice.
@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "soilsweep/dem/rayleigh.hpp"  // rayleigh_time_s, kMaxRayleighFraction
 
 namespace soilsweep::dem {
 
@@ -165,13 +167,14 @@ struct Config {
 // The config the engine runs for cfg's coarse-graining scale (PHYSICS.md 13.1); its scale is 1.
 Config coarse_grained(const Config& cfg);
 
-// Rayleigh time (PHYSICS.md 7) of a sphere of radius r: pi r sqrt(rho/G) / (0.1631 nu + 0.8766).
+// Rayleigh time (PHYSICS.md 7) of a sphere of radius r: pi r sqrt(rho/G) / (0.1631 nu + 0.8766)
+// (the formula: rayleigh_time_s in rayleigh.hpp, shared with the spec validator).
 double rayleigh_time(double radius_m, const Material& m);
 // The smallest component-sphere radius any particle of cfg can have (capped distribution, coarse-
 // graining scale applied).
 double smallest_sphere_radius(const Config& cfg);
-// Stability limit used by the engine and the spec validator: dt must not exceed
-// 0.5 * Rayleigh time of the smallest capped sphere (over all layer materials).
+// Stability limit used by the engine: dt must not exceed kMaxRayleighFraction (0.5, rayleigh.hpp) x
+// Rayleigh time of the smallest capped sphere (over all layer materials).
 double max_stable_time_step(const Config& cfg);
 // The time step a run of cfg uses (given, or fraction of the Rayleigh time).
 double time_step(const Config& cfg);
