@@ -41,20 +41,9 @@ struct Block {
   std::string title;
 };
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
+using gnuplot::fmt;
 
-std::string law_rows(double k, double n, double zmax) {
-  std::string s;
-  for (int i = 1; i <= 120; ++i) {
-    const double z = zmax * i / 120.0;
-    s += fmt("%.6g %.6g\n", z * 1e3, k * std::pow(z, n) * kKilo);
-  }
-  return s;
-}
+std::string law_rows(double k, double n, double zmax) { return gnuplot::law_rows(k, n, zmax, 1, 120); }
 
 std::string fit_title(const CombinedFit& f) {
   return fmt("fit k = %.0f kN/m^{n+2}, n = %.3f", f.k.value * kKilo, f.n.value) +

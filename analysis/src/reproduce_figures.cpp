@@ -17,21 +17,10 @@ using fitting::GridAxis;
 
 constexpr double kMm = 1e3, kKpa = 1e-3;
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
+using gnuplot::fmt;
 
 // Fitted law from z = 0 to zmax as rows "z_mm p_kPa".
-std::string law_rows(double k, double n, double zmax) {
-  std::string s;
-  for (int i = 0; i <= 80; ++i) {
-    const double z = zmax * i / 80.0;
-    s += fmt("%.6g %.6g\n", z * kMm, k * std::pow(z, n) * kKpa);
-  }
-  return s;
-}
+std::string law_rows(double k, double n, double zmax) { return gnuplot::law_rows(k, n, zmax, 0, 80); }
 
 std::string point_rows(const Curve& c) {
   std::string s;

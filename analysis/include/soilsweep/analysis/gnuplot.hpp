@@ -5,6 +5,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -45,6 +47,23 @@ inline std::string quote(const std::string& s) {
   std::string o = "'";
   for (char c : s) o += (c == '\'') ? std::string("''") : std::string(1, c);
   return o + "'";
+}
+
+// printf of up to three numbers into a string (data rows and titles of the plot scripts).
+inline std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+// A power law p = k z^n as data rows "z_mm p_kPa" at z = zmax i / steps, i = first..steps.
+inline std::string law_rows(double k, double n, double zmax, int first, int steps) {
+  std::string s;
+  for (int i = first; i <= steps; ++i) {
+    const double z = zmax * i / static_cast<double>(steps);
+    s += fmt("%.6g %.6g\n", z * 1e3, k * std::pow(z, n) * 1e-3);
+  }
+  return s;
 }
 
 }  // namespace soilsweep::analysis::gnuplot
