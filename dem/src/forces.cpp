@@ -15,7 +15,7 @@
 
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/dem/world.hpp"
-#include "contact_kernels.hpp"
+#include "contact/kernels.hpp"
 
 namespace soilsweep::dem {
 namespace {
@@ -100,11 +100,11 @@ inline void World::add_pair(RowSums& r, int i, int j, int i1, const V3& n, const
   r.tx -= ai * nxF.x; r.ty -= ai * nxF.y; r.tz -= ai * nxF.z;
   double mrj = 0;
   if constexpr (Rolling) {
-    // EDEM standard rolling friction: |tau| = mu_r |F_n| |c - X| on each body (direction in the gather)
-    const double mu_r = mu_r_pair * fn;
+    // the rolling slot (contact/rolling.hpp): |tau| = mu_r |F_n| |c - X| on each body (direction in the gather)
+    using contact::StandardRolling;
     const V3 oa = off_[static_cast<std::size_t>(i)], ob = off_[static_cast<std::size_t>(j)];
-    r.mr += mu_r * norm(V3{oa.x - ai * n.x, oa.y - ai * n.y, oa.z - ai * n.z});
-    mrj = mu_r * norm(V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
+    r.mr += StandardRolling::torque(mu_r_pair, fn, V3{oa.x - ai * n.x, oa.y - ai * n.y, oa.z - ai * n.z});
+    mrj = StandardRolling::torque(mu_r_pair, fn, V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
   }
   if (j < i1) {  // j is this thread's
     SphereAcc& B = acc_[static_cast<std::size_t>(j)];
@@ -329,7 +329,7 @@ void World::wall_forces(int tid) {
     SphereAcc& A = acc[i];
     A.fx += F.x; A.fy += F.y; A.fz += F.z;
     A.tx += t.x; A.ty += t.y; A.tz += t.z;
-    if constexpr (Rolling) accm[i] += p.mu_r * fn * norm(off_[static_cast<std::size_t>(i)] + arm);
+    if constexpr (Rolling) accm[i] += contact::StandardRolling::torque(p.mu_r, fn, off_[static_cast<std::size_t>(i)] + arm);
     ga[2 * wg_[uk]] -= F;
     ga[2 * wg_[uk] + 1] -= cross(c - G.point, F);
   }

@@ -225,7 +225,7 @@ void World::body_pass(Pass mode) {
           const M33 R = qmatrix(q_[b]);
           const V3 wb = mulT(R, what), ib = Ib_[b];
           const double inv = wb.x * wb.x / ib.x + wb.y * wb.y / ib.y + wb.z * wb.z / ib.z;  // w^T I^-1 w
-          M = std::min(M, w / (dt * inv));
+          M = contact::StandardRolling::limited(M, w, dt, inv);
           Tq -= M * what;
         } else {
           M = 0;

@@ -95,7 +95,7 @@ struct ContactBatch {
   double fx[kBatch], fy[kBatch], fz[kBatch], nx[kBatch], ny[kBatch], nz[kBatch];
   double ai[kBatch], aj[kBatch], fn[kBatch], ovf[kBatch];
 };
-// A batched contact-law kernel (forces.cpp: one per row of its registry).
+// A batched contact-law kernel (dem/src/contact/kernels.cpp: one per row of its registry).
 using ContactLawsFn = void (*)(ContactBatch&, const PairParams&, int, double);
 
 struct WorldStats {

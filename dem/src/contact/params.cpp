@@ -1,5 +1,5 @@
 // Material-pair parameters of the contact laws (PHYSICS.md 1, 3.2, 6).
-#include "soilsweep/dem/contact_law.hpp"
+#include "soilsweep/dem/contact/params.hpp"
 
 #include <cmath>
 

@@ -1,32 +1,18 @@
 // The batched force loop's contact-law kernels: phase (2) of World::pair_forces_batched as one loop
-// over a ContactBatch per law combination, and the registry that picks one (contact_kernels.hpp).
-#include "contact_kernels.hpp"
+// over a ContactBatch per combination of contact slots, and the registry that picks one (kernels.hpp).
+#include "kernels.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace soilsweep::dem {
 namespace {
 
-
-// Contact laws as compile-time slots for the batched loop: a law type gives its history size and
-// its force; one kernel is instantiated per row of the table in batched_kernel().
-struct HmLaw {
-  static constexpr int H = 3;
-  static double force(const PairParams& p, double* h, const ContactGeom& g, double dt, V3& F) {
-    return contact_force<ContactLaw::HertzMindlin>(p, h, g, dt, F);
-  }
-};
-template <NormalDamping Dm, TangentialStiffness Tg, CoulombLimit Cl>
-struct Eepa15Law {
-  static constexpr int H = 5;
-  static double force(const PairParams& p, double* h, const ContactGeom& g, double dt, V3& F) {
-    return contact_force_eepa15<Dm, Tg, Cl>(p, h, g, dt, F);
-  }
-};
-
+// One kernel per law: Law is a contact::ContactModel (its history size and its force).
 template <class Law>
 SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairParams& P0, int n, double dt) {
-  constexpr int H = Law::H;
+  constexpr int H = Law::history;
+  static_assert(H == 3 || H == 5, "ContactBatch holds the tangential spring and EEPA's two slots");
   const PairParams P = P0;
   for (int c = 0; c < n; ++c) {
     const double dist = std::sqrt(B.d2[c]), inv = 1.0 / dist, rs = B.ri[c] + B.rj[c];
@@ -53,16 +39,17 @@ SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairP
   }
 }
 
-// A registry row names its sub-models once; the kernel is instantiated from the same three values.
+// A registry row of the EEPA family: the settings its slots implement, and its kernel, both from the
+// same three sub-model types.
 struct KernelRow {
   NormalDamping d;
   TangentialStiffness t;
   CoulombLimit c;
   ContactLawsFn f;
 };
-template <NormalDamping Dm, TangentialStiffness Tg, CoulombLimit Cl>
+template <class D, class T, class C>
 constexpr KernelRow kernel_row() {
-  return {Dm, Tg, Cl, &contact_laws<Eepa15Law<Dm, Tg, Cl>>};
+  return {D::kind, T::kind, C::kind, &contact_laws<contact::Eepa15Law<D, T, C>>};
 }
 
 }  // namespace
@@ -70,24 +57,23 @@ constexpr KernelRow kernel_row() {
 // The registry: the batched kernel for a law and its pair parameters, or nullptr where the law has
 // none (EEPA with n != 1.5, surface energy or a user k1: the unbatched loop, which has every case).
 ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p) {
-  if (law == ContactLaw::HertzMindlin) return &contact_laws<HmLaw>;
+  using namespace contact;
+  if (law == ContactLaw::HertzMindlin) return &contact_laws<HertzMindlinLaw>;
   if (!eepa15_family(p)) return nullptr;
-  using D = NormalDamping;
-  using T = TangentialStiffness;
-  using C = CoulombLimit;
+  using HmD = HmStiffnessDamping;
+  using K1D = ConstantK1Damping;
+  using Tan = ZetaTangentStiffness;
+  using Sec = ZetaSecantStiffness;
+  using Mdl = MindlinStiffness;
+  using Tot = TotalNormalLimit;
+  using Exc = ExcludingPullOffLimit;
   static const KernelRow rows[] = {
-      kernel_row<D::HmStiffness, T::ZetaTangent, C::TotalNormal>(),
-      kernel_row<D::HmStiffness, T::ZetaTangent, C::ExcludingPullOff>(),
-      kernel_row<D::HmStiffness, T::ZetaSecant, C::TotalNormal>(),
-      kernel_row<D::HmStiffness, T::ZetaSecant, C::ExcludingPullOff>(),
-      kernel_row<D::HmStiffness, T::Mindlin, C::TotalNormal>(),
-      kernel_row<D::HmStiffness, T::Mindlin, C::ExcludingPullOff>(),
-      kernel_row<D::ConstantK1, T::ZetaTangent, C::TotalNormal>(),
-      kernel_row<D::ConstantK1, T::ZetaTangent, C::ExcludingPullOff>(),
-      kernel_row<D::ConstantK1, T::ZetaSecant, C::TotalNormal>(),
-      kernel_row<D::ConstantK1, T::ZetaSecant, C::ExcludingPullOff>(),
-      kernel_row<D::ConstantK1, T::Mindlin, C::TotalNormal>(),
-      kernel_row<D::ConstantK1, T::Mindlin, C::ExcludingPullOff>(),
+      kernel_row<HmD, Tan, Tot>(), kernel_row<HmD, Tan, Exc>(),
+      kernel_row<HmD, Sec, Tot>(), kernel_row<HmD, Sec, Exc>(),
+      kernel_row<HmD, Mdl, Tot>(), kernel_row<HmD, Mdl, Exc>(),
+      kernel_row<K1D, Tan, Tot>(), kernel_row<K1D, Tan, Exc>(),
+      kernel_row<K1D, Sec, Tot>(), kernel_row<K1D, Sec, Exc>(),
+      kernel_row<K1D, Mdl, Tot>(), kernel_row<K1D, Mdl, Exc>(),
   };
   for (const KernelRow& r : rows)
     if (r.d == p.damping && r.t == p.tangential && r.c == p.coulomb) return r.f;

@@ -1,6 +1,6 @@
 #pragma once
-// The batched force loop's contact-law kernels (dem/src/contact_kernels.cpp): a registry of
-// compile-time law combinations, each a vectorised loop over a ContactBatch (docs/DESIGN.md "dem/").
+// The batched force loop's contact-law kernels (dem/src/contact/kernels.cpp): a registry of
+// compile-time slot combinations, each a vectorised loop over a ContactBatch (docs/DESIGN.md "dem/").
 #include "soilsweep/dem/contact_law.hpp"
 #include "soilsweep/dem/world.hpp"
 
