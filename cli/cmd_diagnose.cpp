@@ -84,16 +84,13 @@ void register_diagnose(CLI::App& app) {
     const auto runs = make_run_service(a->extend, a->scheduler, a->threads);
     auto res = analysis::diagnose({a->files, a->db, a->extend}, runs.get());
     if (!res) throw ExitCode{fail(res.error().message, res.error().code)};
-    const dg::Diagnosis& d = res->diagnosis;
-    const dg::SimulationReport& sim = res->sim;
-    const dg::GainReport& gain = res->gain;
     if (!a->report.empty()) {
       std::ofstream out(a->report);
       if (!out) throw ExitCode{fail("--report " + a->report + ": cannot write")};
-      out << dg::to_markdown(d, a->files, sim, gain);
+      out << analysis::diagnosis_markdown(*res, a->files);
     }
-    if (a->json) std::printf("%s", dg::to_json(d, a->files, sim, gain).c_str());
-    else print_text(d, sim, gain);
+    if (a->json) std::printf("%s\n", analysis::diagnosis_json(*res, a->files).dump(2).c_str());
+    else print_text(res->diagnosis, res->sim, res->gain);
   });
 }
 

@@ -22,32 +22,27 @@ void write_export(const ExportArgs& a, std::FILE* out) {
   f.sweep = a.sweep;
   const auto rows = db::query_results(d, f);
   if (a.format == "json") {
-    std::fprintf(out, "[\n");
-    for (size_t i = 0; i < rows.size(); ++i) {
-      std::string o = service::result_json(rows[i]);
-      o.pop_back();  // reopen the object to add the curve
-      o += ", \"curve\": [";
-      const auto pts = db::curve(d, rows[i].job_id);
-      for (size_t k = 0; k < pts.size(); ++k) {
-        const auto& p = pts[k];
-        o += (k ? ", " : "") + std::string("{\"t_s\": ") + service::json_num(p.t_s()) +
-             ", \"plate_z_m\": " + service::json_num(p.plate_z_m()) + ", \"force_n\": " + service::json_num(p.force_n()) +
-             ", \"pressure_pa\": " + service::json_num(p.pressure_pa()) +
-             ", \"sinkage_m\": " + service::json_num(p.sinkage_m()) + "}";
-      }
-      o += "]}";
-      std::fprintf(out, "  %s%s\n", o.c_str(), i + 1 < rows.size() ? "," : "");
+    analysis::Json all = analysis::Json::array();
+    for (const auto& r : rows) {
+      analysis::Json o = service::result_json(r);
+      analysis::Json& curve = o["curve"] = analysis::Json::array();
+      for (const auto& p : db::curve(d, r.job_id))
+        curve.push_back({{"t_s", analysis::json_number(p.t_s())}, {"plate_z_m", analysis::json_number(p.plate_z_m())},
+                         {"force_n", analysis::json_number(p.force_n())},
+                         {"pressure_pa", analysis::json_number(p.pressure_pa())},
+                         {"sinkage_m", analysis::json_number(p.sinkage_m())}});
+      all.push_back(std::move(o));
     }
-    std::fprintf(out, "]\n");
+    std::fprintf(out, "%s\n", all.dump(2).c_str());
   } else if (a.curves) {
     std::fprintf(out, "job,idx,t_s,plate_z_m,force_n,pressure_pa,sinkage_m\n");
     for (const auto& r : rows) {
       const auto pts = db::curve(d, r.job_id);
       for (size_t k = 0; k < pts.size(); ++k) {
         const auto& p = pts[k];
-        std::fprintf(out, "%s,%zu,%s,%s,%s,%s,%s\n", r.job_key.c_str(), k, service::json_num(p.t_s()).c_str(),
-                     service::json_num(p.plate_z_m()).c_str(), service::json_num(p.force_n()).c_str(),
-                     service::json_num(p.pressure_pa()).c_str(), service::json_num(p.sinkage_m()).c_str());
+        auto num = [](double x) { return service::csv_num(x, "null"); };
+        std::fprintf(out, "%s,%zu,%s,%s,%s,%s,%s\n", r.job_key.c_str(), k, num(p.t_s()).c_str(), num(p.plate_z_m()).c_str(),
+                     num(p.force_n()).c_str(), num(p.pressure_pa()).c_str(), num(p.sinkage_m()).c_str());
       }
     }
   } else {

@@ -2,12 +2,14 @@
 //                 [--top 5] [--zmin Z] [--zmax Z] [--json]
 // Ranks the simulated soils of a database against a given law or a measured curve by the paper's
 // Eq. 6 (integral difference) or by the L2 distance between curves; both scores are always shown.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
 
 #include "commands.hpp"
 #include "fit_common.hpp"
+#include "soilsweep/analysis/json.hpp"
 #include "soilsweep/analysis/soils.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/results.hpp"
@@ -18,7 +20,6 @@
 namespace soilsweep::cli {
 namespace {
 
-using fitcmd::Json;
 using fitcmd::kKilo;
 using namespace soilsweep::fitting;
 
@@ -120,33 +121,35 @@ void register_match(CLI::App& app) {
       return NAN;
     };
     if (a->json) {
-      Json j;
-      j.begin_object().str("rule", match_rule_name(o.rule)).str("source", tg.source);
-      j.begin_object_key("target");
-      j.num("k_kN_per_m_n2", tg.t.k * kKilo).num("n", tg.t.n);
-      if (tg.plate_m > 0) j.num("measured_plate_diameter_m", tg.plate_m);
-      j.end_object();
-      j.pair("depth_range_m", o.z_lo_m, o.z_hi_m);
-      if (o.diameter_m) j.num("diameter_m", *o.diameter_m);
-      j.num("target_area_kPa_m", res.target_area_pa_m * kKilo).integer("considered", static_cast<long long>(res.considered));
-      j.begin_array("matches");
+      auto num = [](double v) { return analysis::json_number(v, analysis::kFitDigits); };
+      auto pair = [](double lo, double hi) { return analysis::json_numbers({lo, hi}, analysis::kFitDigits); };
+      analysis::Json j = {{"rule", match_rule_name(o.rule)}, {"source", tg.source}};
+      j["target"] = {{"k_kN_per_m_n2", num(tg.t.k * kKilo)}, {"n", num(tg.t.n)}};
+      if (tg.plate_m > 0) j["target"]["measured_plate_diameter_m"] = num(tg.plate_m);
+      j["depth_range_m"] = pair(o.z_lo_m, o.z_hi_m);
+      if (o.diameter_m) j["diameter_m"] = num(*o.diameter_m);
+      j["target_area_kPa_m"] = num(res.target_area_pa_m * kKilo);
+      j["considered"] = res.considered;
+      j["matches"] = analysis::Json::array();
       int rank = 0;
       for (const auto& s : res.ranked) {
         const Candidate& c = cands[s.index];
-        j.begin_object().integer("rank", ++rank).str("job_id", c.id).str("job", c.label).num("diameter_m", c.diameter_m);
-        j.num("k_kN_per_m_n2", c.k * kKilo).num("n", c.n).num("porosity", porosity_of(c));
-        j.num("eq6_abs_kPa_m", s.eq6_abs_pa_m * kKilo).num("eq6_rel", s.eq6_rel);
-        j.num("l2_log", s.l2_log).num("l2_linear_kPa", s.l2_linear_pa * kKilo);
-        j.pair("shared_range_m", s.shared_lo_m, s.shared_hi_m).boolean("curves_used", s.curves_used).end_object();
+        j["matches"].push_back({{"rank", ++rank}, {"job_id", c.id}, {"job", c.label}, {"diameter_m", num(c.diameter_m)},
+                                {"k_kN_per_m_n2", num(c.k * kKilo)}, {"n", num(c.n)}, {"porosity", num(porosity_of(c))},
+                                {"eq6_abs_kPa_m", num(s.eq6_abs_pa_m * kKilo)}, {"eq6_rel", num(s.eq6_rel)},
+                                {"l2_log", num(s.l2_log)}, {"l2_linear_kPa", num(s.l2_linear_pa * kKilo)},
+                                {"shared_range_m", pair(s.shared_lo_m, s.shared_hi_m)}, {"curves_used", s.curves_used}});
       }
-      j.end_array().end_object();
-      std::printf("%s\n", j.text().c_str());
+      std::printf("%s\n", j.dump(2).c_str());
       return;
     }
     std::printf("target %s: k = %.6g kN/m^(n+2), n = %.4g", tg.source.c_str(), tg.t.k * kKilo, tg.t.n);
     if (tg.plate_m > 0) std::printf(" (measured plate %.4g m)", tg.plate_m);
+    char plate[48] = "";
+    if (o.diameter_m && std::isfinite(*o.diameter_m)) std::snprintf(plate, sizeof plate, ", plate %.10g m", *o.diameter_m);
+    else if (o.diameter_m) std::snprintf(plate, sizeof plate, ", plate null m");
     std::printf("\nrule %s over z = %.4g-%.4g m%s; %zu candidate(s)\n", match_rule_name(o.rule), o.z_lo_m, o.z_hi_m,
-                o.diameter_m ? (", plate " + Json::number(*o.diameter_m) + " m").c_str() : "", res.considered);
+                plate, res.considered);
     std::printf("%4s %8s %-28s %8s %12s %7s %9s %9s %8s %11s\n", "rank", "job_id", "job", "diam_m", "k_kN/m^n+2", "n",
                 "porosity", "eq6_rel", "l2_log", "l2_lin_kPa");
     int rank = 0;

@@ -57,7 +57,7 @@ void register_query(CLI::App& app) {
       throw ExitCode{fail("--db " + a->db + ": " + e.what())};
     }
     if (a->json) {
-      for (const auto& r : rows) std::printf("%s\n", service::result_json(r).c_str());
+      for (const auto& r : rows) std::printf("%s\n", service::result_json(r).dump().c_str());
     } else if (a->csv) {
       std::printf("%s\n", service::result_csv_header());
       for (const auto& r : rows) std::printf("%s\n", service::result_csv(r).c_str());

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "curve_options.hpp"
 #include "service_common.hpp"
+#include "soilsweep/analysis/json.hpp"
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/client.hpp"
 
@@ -24,23 +25,17 @@ struct StatusArgs {
   scheduler::curve::ClientKeyFiles keys;  // CURVE (deploy)
 };
 
-std::string status_json(const v1::StatusReply& s) {
-  std::string o = "{\"sweeps\": [";
-  for (int i = 0; i < s.sweeps_size(); ++i) {
-    const auto& w = s.sweeps(i);
-    char b[512];
-    std::snprintf(b, sizeof b,
-                  "%s{\"name\": %s, \"state\": \"%s\", \"total\": %lld, \"queued\": %lld, \"leased\": %lld, "
-                  "\"done\": %lld, \"failed\": %lld, \"cancelled\": %lld}",
-                  i ? ", " : "", service::json_str(w.name()).c_str(), w.state().c_str(),
-                  static_cast<long long>(w.total()), static_cast<long long>(w.queued()),
-                  static_cast<long long>(w.leased()), static_cast<long long>(w.done()),
-                  static_cast<long long>(w.failed()), static_cast<long long>(w.cancelled()));
-    o += b;
-  }
-  o += "], \"workers\": " + std::to_string(s.workers_size()) + ", \"jobs_per_min\": " + service::json_num(s.jobs_per_min()) +
-       ", \"eta_s\": " + (s.eta_s() < 0 ? std::string("null") : service::json_num(s.eta_s())) + "}";
-  return o;
+// One line per refresh: the counts per state of each sweep, workers, throughput and ETA (null when
+// unknown).
+analysis::Json status_json(const v1::StatusReply& s) {
+  analysis::Json sweeps = analysis::Json::array();
+  for (const auto& w : s.sweeps())
+    sweeps.push_back({{"name", w.name()}, {"state", w.state()}, {"total", w.total()}, {"queued", w.queued()},
+                      {"leased", w.leased()}, {"done", w.done()}, {"failed", w.failed()}, {"cancelled", w.cancelled()}});
+  return {{"sweeps", std::move(sweeps)},
+          {"workers", s.workers_size()},
+          {"jobs_per_min", analysis::json_number(s.jobs_per_min())},
+          {"eta_s", s.eta_s() < 0 ? analysis::Json() : analysis::json_number(s.eta_s())}};
 }
 
 std::string status_text(const v1::StatusReply& s, bool bar) {
@@ -107,7 +102,7 @@ void register_status(CLI::App& app) {
         throw ExitCode{fail(e.what())};
       }
       if (a->json) {
-        std::printf("%s\n", status_json(s).c_str());
+        std::printf("%s\n", status_json(s).dump().c_str());
       } else {
         if (a->watch && tty) std::printf("\033[H\033[J");
         std::printf("%s", status_text(s, tty).c_str());

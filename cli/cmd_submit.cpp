@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "curve_options.hpp"
 #include "service_common.hpp"
+#include "soilsweep/analysis/json.hpp"
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/client.hpp"
 
@@ -38,11 +39,10 @@ void register_submit(CLI::App& app) {
     }
     const auto& r = reply.submit();
     if (a->json) {
-      std::printf("{\"sweep\": %s, \"jobs\": %lld, \"new\": %lld, \"reused\": %lld, \"pending\": %lld, "
-                  "\"failed_before\": %lld}\n",
-                  service::json_str(r.sweep_name()).c_str(), static_cast<long long>(r.jobs_total()),
-                  static_cast<long long>(r.jobs_new()), static_cast<long long>(r.jobs_reused()),
-                  static_cast<long long>(r.jobs_pending()), static_cast<long long>(r.jobs_failed_before()));
+      const analysis::Json j = {{"sweep", r.sweep_name()},       {"jobs", r.jobs_total()},
+                                {"new", r.jobs_new()},           {"reused", r.jobs_reused()},
+                                {"pending", r.jobs_pending()},   {"failed_before", r.jobs_failed_before()}};
+      std::printf("%s\n", j.dump().c_str());
     } else {
       std::printf("sweep '%s': %lld jobs: %lld queued, %lld reused (result already stored), %lld already pending, "
                   "%lld failed before\n",

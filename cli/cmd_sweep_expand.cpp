@@ -1,4 +1,4 @@
-// soilsweep sweep expand FILE [--show N] [--json]: the job count and the first jobs of a sweep.
+// soilsweep sweep expand FILE [--show N] [--keys]: the job count and the first jobs of a sweep.
 #include <cstdio>
 #include <iostream>
 #include <memory>

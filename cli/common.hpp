@@ -16,27 +16,4 @@ inline int fail(const std::string& msg, int code = 1) {
   return code;
 }
 
-// A JSON string literal for `s` (quotes, backslashes and control characters escaped).
-// (fitting/src/diagnose_report.cpp has its own: fitting/ may not depend on cli/.)
-inline std::string json_quote(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          o += b;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o + "\"";
-}
-
 }  // namespace soilsweep::cli

@@ -1,36 +1,55 @@
 #pragma once
 // Rendering of stored results for `query`, `export` and the summary of `sweep` (k in kN/m^(n+2)).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "service_common.hpp"
+#include "soilsweep/analysis/json.hpp"
 #include "soilsweep/db/results.hpp"
 
 namespace soilsweep::cli::service {
 
 inline constexpr double kPerKilo = 1e-3;  // N/m^(n+2) -> kN/m^(n+2)
 
-inline std::string result_json(const db::ResultView& v) {
-  std::string o = "{\"job\": " + json_str(v.job_key);
-  auto num = [&](const char* k, double x) { o += std::string(", \"") + k + "\": " + json_num(x); };
-  num("static_friction", v.static_friction);
-  num("pull_off_force_n", v.pull_off_force_n);
-  num("precompression_m", v.precompression_m);
-  num("diameter_m", v.diameter_m);
-  o += ", \"seed\": " + std::to_string(v.seed);
-  num("k_kN_per_m_n2", v.k_si * kPerKilo);
-  num("k_ci95_lo_kN_per_m_n2", v.k_lo_si * kPerKilo);
-  num("k_ci95_hi_kN_per_m_n2", v.k_hi_si * kPerKilo);
-  num("n", v.n);
-  num("n_ci95_lo", v.n_lo);
-  num("n_ci95_hi", v.n_hi);
-  num("porosity", v.porosity);
-  num("r2", v.r2);
-  num("rmse_pa", v.rmse_pa);
-  o += std::string(", \"fit_ok\": ") + (v.fit_ok ? "true" : "false");
-  o += ", \"spheres\": " + std::to_string(v.spheres) + ", \"steps\": " + std::to_string(v.steps);
-  num("wall_s", v.wall_s);
-  o += ", \"engine_version\": " + json_str(v.engine_version) + "}";
-  return o;
+// One stored result as a JSON object (numbers unrounded; `query --json` prints one per line, `export`
+// adds the curve).
+inline analysis::Json result_json(const db::ResultView& v) {
+  auto num = [](double x) { return analysis::json_number(x); };
+  return {{"job", v.job_key},
+          {"static_friction", num(v.static_friction)},
+          {"pull_off_force_n", num(v.pull_off_force_n)},
+          {"precompression_m", num(v.precompression_m)},
+          {"diameter_m", num(v.diameter_m)},
+          {"seed", v.seed},
+          {"k_kN_per_m_n2", num(v.k_si * kPerKilo)},
+          {"k_ci95_lo_kN_per_m_n2", num(v.k_lo_si * kPerKilo)},
+          {"k_ci95_hi_kN_per_m_n2", num(v.k_hi_si * kPerKilo)},
+          {"n", num(v.n)},
+          {"n_ci95_lo", num(v.n_lo)},
+          {"n_ci95_hi", num(v.n_hi)},
+          {"porosity", num(v.porosity)},
+          {"r2", num(v.r2)},
+          {"rmse_pa", num(v.rmse_pa)},
+          {"fit_ok", v.fit_ok},
+          {"spheres", v.spheres},
+          {"steps", v.steps},
+          {"wall_s", num(v.wall_s)},
+          {"engine_version", v.engine_version}};
+}
+
+// A number of the CSV outputs: the shortest %g text (at least 6 digits) that reads back as `v`;
+// `missing` when not finite (the results CSV leaves the field empty, the curves CSV writes null).
+inline std::string csv_num(double v, const char* missing = "") {
+  if (!std::isfinite(v)) return missing;
+  char s[40];
+  for (int p = 6; p < 17; ++p) {
+    std::snprintf(s, sizeof s, "%.*g", p, v);
+    if (std::strtod(s, nullptr) == v) return s;
+  }
+  std::snprintf(s, sizeof s, "%.17g", v);
+  return s;
 }
 
 inline const char* result_csv_header() {
@@ -40,7 +59,7 @@ inline const char* result_csv_header() {
 }
 
 inline std::string result_csv(const db::ResultView& v) {
-  auto num = [](double x) { return std::isfinite(x) ? json_num(x) : std::string(); };
+  auto num = [](double x) { return csv_num(x); };
   return v.job_key + "," + num(v.static_friction) + "," + num(v.pull_off_force_n) + "," + num(v.precompression_m) +
          "," + num(v.diameter_m) + "," + std::to_string(v.seed) + "," + num(v.k_si * kPerKilo) + "," +
          num(v.k_lo_si * kPerKilo) + "," + num(v.k_hi_si * kPerKilo) + "," + num(v.n) + "," + num(v.n_lo) + "," +

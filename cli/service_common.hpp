@@ -110,22 +110,6 @@ inline std::string sweep_name_of(const std::string& name_or_file) {
   }
 }
 
-// JSON number (null for NaN/inf), shortest round-trip.
-inline std::string json_num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  // Prefer the shortest text that reads back the same.
-  for (int p = 6; p < 17; ++p) {
-    char s[40];
-    std::snprintf(s, sizeof s, "%.*g", p, v);
-    if (std::strtod(s, nullptr) == v) return s;
-  }
-  return b;
-}
-
-inline std::string json_str(const std::string& s) { return json_quote(s); }
-
 // "[#########.........]  45%" of width `w`.
 inline std::string progress_bar(double fraction, int w = 30) {
   fraction = std::clamp(fraction, 0.0, 1.0);

@@ -28,7 +28,6 @@ add_library(soilsweep_diagnose
   src/diagnose_prep.cpp
   src/diagnose_shape.cpp
   src/diagnose_effects.cpp
-  src/diagnose_report.cpp
 )
 target_include_directories(soilsweep_diagnose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_diagnose PUBLIC soilsweep_fitting Eigen3::Eigen PRIVATE soilsweep_flags)

@@ -20,6 +20,17 @@ double PlateLaw::predict_ln(double z_m, double radius_m, bool size_dependent) co
   return ln_k0 + beta * std::log(radius_m / b_ref_m) + n * std::log(z_m);
 }
 
+std::vector<double> plate_sizes(const std::vector<TrialAnalysis>& trials) {
+  std::vector<double> out;
+  for (const auto& t : trials) {
+    const double b = std::round(t.plate_diameter_m * 1e4) / 1e4;
+    if (std::find_if(out.begin(), out.end(), [&](double x) { return std::abs(x - b) < 5e-5; }) == out.end())
+      out.push_back(b);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 namespace detail {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -81,16 +92,6 @@ Estimate interval(const std::string& name, double v, double se, double t) {
 
 }  // namespace
 
-std::vector<double> plate_sizes(const std::vector<TrialAnalysis>& trials) {
-  std::vector<double> out;
-  for (const auto& t : trials) {
-    const double b = std::round(t.plate_diameter_m * 1e4) / 1e4;
-    if (std::find_if(out.begin(), out.end(), [&](double x) { return std::abs(x - b) < 5e-5; }) == out.end())
-      out.push_back(b);
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 Effect not_evaluable(const std::string& id, const std::string& needs) {
   Effect e;

@@ -23,7 +23,6 @@ Effect detect_unload_reload(Diagnosis& d, const Options& opt);
 Effect detect_outliers(const Diagnosis& d, const Options& opt);
 Effect not_evaluable(const std::string& id, const std::string& needs);
 
-// Plate diameters rounded to 0.1 mm, sorted, distinct.
-std::vector<double> plate_sizes(const std::vector<TrialAnalysis>& trials);
+using diagnose::plate_sizes;  // (public: diagnose.hpp)
 
 }  // namespace soilsweep::fitting::diagnose::detail

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "soilsweep/analysis/json.hpp"
 #include "soilsweep/analysis/result.hpp"
 #include "soilsweep/analysis/run_service.hpp"
 #include "soilsweep/analysis/soils.hpp"
@@ -28,6 +29,11 @@ struct DiagnoseOutcome {
 // The whole diagnosis: the measured files, the database comparison and (extend != none, with
 // `runs`) the extension runs and their gain. Errors name the file or option.
 Result<DiagnoseOutcome> diagnose(const DiagnoseRequest& req, RunService* runs);
+
+// The stable JSON document of `soilsweep diagnose --json` (schema in docs/diagnosis.md; numbers to
+// 6 significant digits) and the same content as a Markdown report (`--report out.md`).
+Json diagnosis_json(const DiagnoseOutcome& out, const std::vector<std::string>& files);
+std::string diagnosis_markdown(const DiagnoseOutcome& out, const std::vector<std::string>& files);
 
 // The measured trials of the files (plate diameters required).
 Result<std::vector<fitting::diagnose::Trial>> read_trials(const std::vector<std::string>& files);

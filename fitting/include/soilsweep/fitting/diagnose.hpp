@@ -150,12 +150,10 @@ struct GainReport {
   std::vector<std::string> notes;
 };
 
-// The stable JSON document of `soilsweep diagnose --json` (schema in docs/diagnosis.md).
-std::string to_json(const Diagnosis& d, const std::vector<std::string>& files,
-                    const SimulationReport& sim, const GainReport& gain);
-// The same content as a Markdown report (`--report out.md`).
-std::string to_markdown(const Diagnosis& d, const std::vector<std::string>& files,
-                        const SimulationReport& sim, const GainReport& gain);
+// (The JSON and Markdown reports of a diagnosis are analysis/'s: soilsweep/analysis/diagnose.hpp.)
+
+// Plate diameters of the trials rounded to 0.1 mm, sorted, distinct.
+std::vector<double> plate_sizes(const std::vector<TrialAnalysis>& trials);
 
 // Pressure on an unload-reload branch at sinkage z by Wong's law, p = p_u - (k0 + Au z_u)(z_u - z),
 // clipped at zero.
