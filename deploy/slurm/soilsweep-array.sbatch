@@ -174,8 +174,10 @@ host() {  # this task holds the lock: run the scheduler, submit, work until the 
   local next_backup=$((SECONDS + BACKUP_EVERY_S)) state
   while :; do
     state=$(sweep_json) || die 1 "the scheduler stopped answering; see $run_dir/logs/scheduler-$task.log"
-    grep -q '"state": "active"' <<<"$state" || break
-    if grep -Eq '"queued": [1-9]' <<<"$state"; then
+    # (status --json is one JSON object on one line; matched without assuming its spacing, and with
+    # grep rather than a JSON parser so that compute nodes need nothing beyond bash and coreutils)
+    grep -Eq '"state" *: *"active"' <<<"$state" || break
+    if grep -Eq '"queued" *: *[1-9]' <<<"$state"; then
       run_worker || say "worker exited $?; see $run_dir/logs/worker-$task.log"
     else
       nap "$POLL_S"  # the last jobs run on other tasks' workers; a lost one's job comes back queued

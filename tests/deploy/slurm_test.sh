@@ -107,7 +107,10 @@ sched_status() {  # sched_status RUN [--json]: the running scheduler's status (v
   # shellcheck disable=SC2046
   "$bin" status "$(sweep_of "$1")" --scheduler "$ep" --timeout "$STATUS_S" $(client_keys "$1") "${@:2}" 2>/dev/null
 }
-done_at_least() { local n; n=$(sched_status "$1" --json | grep -o '"done": [0-9]*' | grep -o '[0-9]*$') && [ "$n" -ge "$2" ]; }
+sweep_field() {  # sweep_field FIELD: FIELD of the first sweep of the status --json on stdin (parsed)
+  python3 -c 'import json, sys; print(json.load(sys.stdin)["sweeps"][0][sys.argv[1]])' "$1" 2>/dev/null
+}
+done_at_least() { local n; n=$(sched_status "$1" --json | sweep_field done) && [ "$n" -ge "$2" ]; }
 holds_lease() { sched_status "$1" | grep "^  $2: 1/1 busy" >/dev/null; }  # holds_lease RUN WORKER_ID
 results() {  # "results distinct-jobs jobs done-jobs leased-jobs" in RUN's shared database copy
   sqlite3 "file:$1/soils.db?mode=ro" "SELECT (SELECT count(*) FROM results), (SELECT count(DISTINCT job_id) FROM results),
@@ -233,7 +236,7 @@ a2=$(SOILSWEEP_SCHEDULER_ARGS="--lease-grace $A_LEASE_GRACE_S --resume-grace 4 -
 # kills whichever holds one, not a fixed one.
 queue_empty_busy_worker() {  # prints a worker that holds a lease while nothing is queued
   local w
-  sched_status "$ra" --json | grep -q '"queued": 0,' || return 1
+  [ "$(sched_status "$ra" --json | sweep_field queued)" = 0 ] || return 1
   for w in "$node-$a2-0" "$node-$a2-1"; do holds_lease "$ra" "$w" && { echo "$w"; return 0; }; done
   return 1
 }

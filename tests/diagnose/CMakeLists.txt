@@ -9,7 +9,7 @@ add_executable(diagnose_tests
   test_sizes.cpp
 )
 target_link_libraries(diagnose_tests PRIVATE diagnose_synth soilsweep_diagnose soilsweep_db soilsweep_spec soilsweep_proto
-                      soilsweep_flags GTest::gtest_main)
+                      soilsweep_flags GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(diagnose_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(diagnose_tests soilsweep)
 gtest_discover_tests(diagnose_tests DISCOVERY_TIMEOUT 60 PROPERTIES ${SOILSWEEP_TIMING_LOCK})
@@ -24,7 +24,7 @@ gtest_discover_tests(diagnose_study DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
 # sweep service, diagnose --extend local and --extend submit against a real scheduler (~1-2 min).
 add_executable(diagnose_e2e test_dem_e2e.cpp)
 target_link_libraries(diagnose_e2e PRIVATE diagnose_synth soilsweep_spec soilsweep_db soilsweep_proto soilsweep_flags
-                      GTest::gtest_main)
+                      GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(diagnose_e2e PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(diagnose_e2e soilsweep)
 # Label `long` (not in CI) since engine 1.2 (docs/diagnosis.md "The DEM end to end, engine 1.2"): with every stage at rest the measured bed had to be

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers of the diagnosis tests that read diagnose's JSON and the database it wrote.
+// Helpers of the diagnosis tests that read diagnose's JSON (parsed) and the database it wrote.
 #include <google/protobuf/text_format.h>
 
 #include <cstdint>
@@ -7,26 +7,48 @@
 #include <regex>
 #include <string>
 
+#include "../common/json.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/proto/soilsweep.pb.h"
 
 namespace soilsweep::diagnose_test {
 
-// The gain row of one effect in diagnose's JSON ("" when there is none).
-inline std::string gain_row(const std::string& json, const std::string& effect) {
-  const auto at = json.find("{\"effect\": \"" + effect + "\"");
-  if (at == std::string::npos) return "";
-  return json.substr(at, json.find('}', at) - at + 1);
+using test::Json;
+
+// The gain row of one effect in diagnose's JSON document (null when there is none).
+inline Json gain_row(const Json& diagnosis, const std::string& effect) {
+  if (!diagnosis.is_object() || !diagnosis.contains("gain")) return nullptr;
+  for (const auto& r : diagnosis["gain"].value("rows", Json::array()))
+    if (r.value("effect", "") == effect) return r;
+  return nullptr;
+}
+
+// Whether some note of the gain section of diagnose's JSON contains `text`.
+inline bool has_note(const Json& diagnosis, const std::string& text) {
+  if (!diagnosis.is_object() || !diagnosis.contains("gain")) return false;
+  for (const auto& n : diagnosis["gain"].value("notes", Json::array()))
+    if (n.is_string() && n.get<std::string>().find(text) != std::string::npos) return true;
+  return false;
+}
+
+// The notes of the gain section, for messages.
+inline std::string notes_of(const Json& diagnosis) {
+  return diagnosis.is_object() && diagnosis.contains("gain") ? diagnosis["gain"].value("notes", Json::array()).dump() : "";
+}
+
+// Whether a value of a gain row is a number >= 0 (a computed metric, not null).
+inline bool non_negative_number(const Json& row, const std::string& key) {
+  return row.is_object() && row.contains(key) && row[key].is_number() && row[key].get<double>() >= 0;
 }
 
 // The stored spec of the job a gain row names ("job": "N"), or nothing.
-inline std::optional<v1::SimSpec> stored_spec(const std::string& db_path, const std::string& row,
+inline std::optional<v1::SimSpec> stored_spec(const std::string& db_path, const Json& row,
                                               std::string* spec_text = nullptr) {
-  std::smatch m;
-  if (!std::regex_search(row, m, std::regex("\"job\": \"([0-9]+)\""))) return std::nullopt;
+  const std::string job_id = row.is_object() ? row.value("job", "") : "";
+  if (!std::regex_match(job_id, std::regex("[0-9]+"))) return std::nullopt;
   auto d = db::Database::open(db_path);
-  const auto job = db::find_job(d, static_cast<std::int64_t>(std::stoll(m[1])));
+  const auto job = db::find_job(d, static_cast<std::int64_t>(std::stoll(job_id)));
   if (!job || job->state != db::JobState::Done) return std::nullopt;
   v1::SimSpec s;
   if (!google::protobuf::TextFormat::ParseFromString(job->spec_text, &s)) return std::nullopt;

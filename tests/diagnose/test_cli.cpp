@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "../common/json.hpp"
 #include "synth.hpp"
 
 namespace soilsweep::diagnose_test {
@@ -63,13 +64,7 @@ std::string text_verdict(const std::string& text, const std::string& id) {
   return "";
 }
 
-// The JSON object of one effect (from its "id" to the next effect).
-std::string effect_block(const std::string& json, const std::string& id) {
-  const auto at = json.find("{\"id\": \"" + id + "\"");
-  if (at == std::string::npos) return "";
-  const auto next = json.find("{\"id\": ", at + 1);
-  return json.substr(at, next == std::string::npos ? std::string::npos : next - at);
-}
+using test::Json;
 
 TEST(DiagnoseCli, JsonNamesThePlantedOffsetWithItsValue) {
   SynthOptions o;
@@ -79,24 +74,31 @@ TEST(DiagnoseCli, JsonNamesThePlantedOffsetWithItsValue) {
   write_csv(s, csv.string());
   const CmdResult r = run(csv.string() + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
+  const Json j = test::parse_json(r.out);
+  ASSERT_FALSE(j.is_discarded()) << r.out;
   for (const auto& id : fitting::diagnose::effect_ids()) {
-    const std::string b = effect_block(r.out, id);
-    ASSERT_FALSE(b.empty()) << "no entry for " << id << " in\n" << r.out;
-    for (const char* key : {"\"detected\": ", "\"evidence\": {", "\"parameters\": {", "\"cause\": ", "\"extension\": "})
-      EXPECT_NE(b.find(key), std::string::npos) << id << " lacks " << key;
-    EXPECT_EQ(r.out.find("{\"id\": \"" + id + "\"", r.out.find("{\"id\": \"" + id + "\"") + 1), std::string::npos)
-        << id << " listed twice";
-    const bool detected = b.find("\"detected\": true") != std::string::npos;
+    const Json* e = test::effect_of(j, id);
+    ASSERT_NE(e, nullptr) << "no entry for " << id << " in\n" << r.out;
+    EXPECT_TRUE(e->contains("detected") && (*e)["detected"].is_boolean()) << id << " lacks detected";
+    EXPECT_TRUE(e->contains("evidence") && (*e)["evidence"].is_object()) << id << " lacks evidence";
+    EXPECT_TRUE(e->contains("parameters") && (*e)["parameters"].is_object()) << id << " lacks parameters";
+    EXPECT_TRUE(e->contains("cause")) << id << " lacks cause";
+    EXPECT_TRUE(e->contains("extension")) << id << " lacks extension";
+    EXPECT_EQ(test::effect_count(j, id), 1) << id << " listed twice";
+    const bool detected = e->value("detected", false);
     EXPECT_EQ(detected, id == "seating_offset") << id;
   }
-  std::smatch m;
-  const std::string b = effect_block(r.out, "seating_offset");
-  ASSERT_TRUE(std::regex_search(b, m, std::regex("\"offset_mm\": \\{\"value\": ([-0-9.eE+]+), \"ci95\": \\[")));
-  EXPECT_NEAR(std::stod(m[1]), 1e3 * s.offset_m, 0.5);
-  for (const char* key : {"\"simulation\": {\"evaluated\": false", "\"gain\": {\"evaluated\": false", "\"schema\": "})
-    EXPECT_NE(r.out.find(key), std::string::npos) << key;
-  const std::string ps = effect_block(r.out, "particle_scale");
-  EXPECT_NE(ps.find("not evaluable: needs"), std::string::npos);
+  const Json* b = test::effect_of(j, "seating_offset");
+  ASSERT_NE(b, nullptr);
+  const Json offset = (*b)["parameters"].value("offset_mm", Json());
+  ASSERT_TRUE(offset.is_object() && offset.value("value", Json()).is_number() && offset.contains("ci95")) << *b;
+  EXPECT_NEAR(offset["value"].get<double>(), 1e3 * s.offset_m, 0.5);
+  EXPECT_EQ(j["simulation"].value("evaluated", true), false);
+  EXPECT_EQ(j["gain"].value("evaluated", true), false);
+  EXPECT_TRUE(j.contains("schema"));
+  const Json* ps = test::effect_of(j, "particle_scale");
+  ASSERT_NE(ps, nullptr);
+  EXPECT_EQ((*ps)["evidence"].value("status", "").rfind("not evaluable: needs", 0), 0u) << *ps;
 }
 
 TEST(DiagnoseCli, ReportAndTextForTwoFiles) {

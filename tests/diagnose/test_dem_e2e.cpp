@@ -162,17 +162,16 @@ class DemEndToEnd : public ::testing::Test {
   }
 };
 
-std::string effect_block(const std::string& json, const std::string& id) {
-  const auto at = json.find("{\"id\": \"" + id + "\"");
-  if (at == std::string::npos) return "";
-  const auto next = json.find("{\"id\": ", at + 1);
-  return json.substr(at, next == std::string::npos ? std::string::npos : next - at);
+// The entry of effect `id` in diagnose's JSON (an empty object when there is none).
+Json effect_block(const Json& diagnosis, const std::string& id) {
+  const Json* e = test::effect_of(diagnosis, id);
+  return e ? *e : Json::object();
 }
 
-double number_after(const std::string& s, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(s, m, std::regex("\"" + key + "\": ([-0-9.eE+]+|null)"))) return std::nan("");
-  return m[1] == "null" ? std::nan("") : std::stod(m[1]);
+// A number of a JSON object (NaN when absent or null).
+double number_after(const Json& o, const std::string& key) {
+  if (!o.is_object() || !o.contains(key) || !o[key].is_number()) return std::nan("");
+  return o[key].get<double>();
 }
 
 std::vector<std::string> diagnose_args(const std::string& db, const std::string& extend) {
@@ -185,10 +184,10 @@ std::vector<std::string> diagnose_args(const std::string& db, const std::string&
 // The kept candidate of the layered_bed row: the best of the top-layer thicknesses tried (as
 // printed, 3 significant digits), and the stored extension job a two-layer bed, each layer with its
 // soil's material and particles.
-void check_layered_candidate(const std::string& row, const std::string& db_path) {
+void check_layered_candidate(const Json& row, const std::string& db_path) {
   std::smatch m;
   const double after = number_after(row, "rmse_ln_p_after");
-  const std::string ext = row.substr(row.find("\"extension\""));
+  const std::string ext = row.value("extension", "");
   ASSERT_TRUE(std::regex_search(ext, m, std::regex("thicknesses tried: ([^)]*)\\)"))) << row;
   std::vector<double> tried;
   const std::string list = m[1];
@@ -216,19 +215,20 @@ void check_layered_candidate(const std::string& row, const std::string& db_path)
 // above and below the knee, each top-layer thickness tried on the matched plate, run with the base
 // soil's three seeds and compared as a replicate mean) must at least halve the RMSE of ln p on the
 // matched plate and also lower it on the held-out plate, which is never used to choose or build it.
-std::string local_extension_improves_the_match() {
+Json local_extension_improves_the_match() {
   TempDir dir("diag-e2e-local");
   const std::string db = dir / "soils.db";
   fs::copy_file(g_world->db, db);
   const Ran r = run_soilsweep(diagnose_args(db, "local"), dir.path().string(), 600);
   EXPECT_EQ(r.status, 0) << r.err;
-  if (r.status != 0) return "";
-  const std::string& j = r.out;
-  EXPECT_NE(effect_block(j, "layered_bed").find("\"detected\": true"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"simulation\": {\"evaluated\": true"), std::string::npos) << j;
-  const std::string row = gain_row(j, "layered_bed");
-  EXPECT_FALSE(row.empty()) << j;
-  if (row.empty()) return "";
+  if (r.status != 0) return nullptr;
+  const Json j = test::parse_json(r.out);
+  EXPECT_FALSE(j.is_discarded()) << r.out;
+  EXPECT_EQ(effect_block(j, "layered_bed").value("detected", Json()), true) << j;
+  EXPECT_EQ(j.value("simulation", Json::object()).value("evaluated", Json()), true) << j;
+  const Json row = gain_row(j, "layered_bed");
+  EXPECT_FALSE(row.is_null()) << j;
+  if (row.is_null()) return nullptr;
   const double before = number_after(row, "rmse_ln_p_before"), after = number_after(row, "rmse_ln_p_after");
   const double hb = number_after(row, "heldout_rmse_ln_p_before"), ha = number_after(row, "heldout_rmse_ln_p_after");
   EXPECT_LE(after, 0.5 * before) << row;
@@ -237,8 +237,8 @@ std::string local_extension_improves_the_match() {
   EXPECT_EQ(number_after(row, "replicates"), 3) << row;
   EXPECT_NE(r.err.find("running layered_bed"), std::string::npos) << r.err;
   check_layered_candidate(row, db);
-  std::fprintf(stderr, "[e2e] %s\n[e2e] layered_bed: %s\n[e2e] seating_offset row: %s\n", row.c_str(),
-               effect_block(j, "layered_bed").substr(0, 900).c_str(), gain_row(j, "seating_offset").c_str());
+  std::fprintf(stderr, "[e2e] %s\n[e2e] layered_bed: %s\n[e2e] seating_offset row: %s\n", row.dump().c_str(),
+               effect_block(j, "layered_bed").dump().substr(0, 900).c_str(), gain_row(j, "seating_offset").dump().c_str());
   return row;
 }
 
@@ -247,7 +247,7 @@ std::string local_extension_improves_the_match() {
 // chooses the layered candidate from the stored results and submits its held-out plate, and a later
 // --extend local reuses every stored result (no DEM run in diagnose) and reports the gain of the local
 // run (bit-identical jobs).
-void submit_then_reuse(const std::string& local_row) {
+void submit_then_reuse(const Json& local_row) {
   test::Cluster c("diag-e2e-submit");
   fs::copy_file(g_world->db, c.db_path);
   c.start_scheduler();
@@ -260,11 +260,16 @@ void submit_then_reuse(const std::string& local_row) {
   for (; rounds < 3; ++rounds) {
     const Ran s = run_soilsweep(args, c.dir.path().string(), 60);
     ASSERT_EQ(s.status, 0) << s.err << c.logs();
-    EXPECT_NE(s.out.find("\"mode\": \"submit\""), std::string::npos);
+    const Json sj = test::parse_json(s.out);
+    ASSERT_FALSE(sj.is_discarded()) << s.out;
+    EXPECT_EQ(sj.value("gain", Json::object()).value("mode", ""), "submit");
     EXPECT_EQ(s.err.find("locally"), std::string::npos) << "submit ran a job in-process: " << s.err;
-    std::vector<std::string> sweeps;
-    for (auto it = std::sregex_iterator(s.out.begin(), s.out.end(), re); it != std::sregex_iterator(); ++it)
-      sweeps.push_back((*it)[1]);
+    std::vector<std::string> sweeps;  // named in the notes
+    for (const auto& note : sj["gain"].value("notes", Json::array())) {
+      const std::string n = note.is_string() ? note.get<std::string>() : "";
+      for (auto it = std::sregex_iterator(n.begin(), n.end(), re); it != std::sregex_iterator(); ++it)
+        sweeps.push_back((*it)[1]);
+    }
     if (rounds == 0) {
       ASSERT_GE(sweeps.size(), 1u) << s.out;
     }
@@ -279,18 +284,19 @@ void submit_then_reuse(const std::string& local_row) {
   const Ran l = run_soilsweep(diagnose_args(c.db_path, "local"), c.dir.path().string(), 120);
   ASSERT_EQ(l.status, 0) << l.err;
   EXPECT_EQ(l.err.find("locally"), std::string::npos) << "expected every result reused: " << l.err;
-  const std::string row = gain_row(l.out, "layered_bed");
-  ASSERT_FALSE(row.empty()) << l.out;
+  const Json lj = test::parse_json(l.out);
+  const Json row = gain_row(lj, "layered_bed");
+  ASSERT_FALSE(row.is_null()) << l.out;
   for (const char* key : {"rmse_ln_p_before", "rmse_ln_p_after", "heldout_rmse_ln_p_before", "heldout_rmse_ln_p_after"})
     EXPECT_EQ(number_after(row, key), number_after(local_row, key)) << key << "\n" << row << "\n" << local_row;
-  EXPECT_NE(l.out.find("reused from the database"), std::string::npos) << l.out;
-  std::fprintf(stderr, "[e2e submit] %s\n", row.c_str());
+  EXPECT_TRUE(has_note(lj, "reused from the database")) << l.out;
+  std::fprintf(stderr, "[e2e submit] %s\n", row.dump().c_str());
 }
 
 // One test (ctest runs each test in its own process, and the shared setup is most of the cost).
 TEST_F(DemEndToEnd, LocalExtensionThenSubmitToARunningScheduler) {
   ASSERT_TRUE(g_world->setup_error.empty()) << g_world->setup_error;
-  std::string local_row;
+  Json local_row;
   {
     SCOPED_TRACE("--extend local");
     local_row = local_extension_improves_the_match();

@@ -143,11 +143,10 @@ void write_db(const std::string& path, const std::vector<Soil>& soils, const Syn
   }
 }
 
-std::string effect_block(const std::string& json, const std::string& id) {
-  const auto at = json.find("{\"id\": \"" + id + "\"");
-  if (at == std::string::npos) return "";
-  const auto next = json.find("{\"id\": ", at + 1);
-  return json.substr(at, next == std::string::npos ? std::string::npos : next - at);
+// The entry of effect `id` in diagnose's JSON (an empty object when there is none).
+Json effect_block(const Json& diagnosis, const std::string& id) {
+  const Json* e = test::effect_of(diagnosis, id);
+  return e ? *e : Json::object();
 }
 
 class SizeCli : public ::testing::Test {
@@ -159,12 +158,14 @@ class SizeCli : public ::testing::Test {
     csv = dir / "measured.csv";
     write_csv(synth, csv);
   }
-  std::string diagnose(const std::vector<Soil>& soils, const std::string& name) {
+  Json diagnose(const std::vector<Soil>& soils, const std::string& name) {
     const std::string db = dir / name;
     write_db(db, soils, synth);
     const Ran r = test::run_soilsweep({"diagnose", csv, "--db", db, "--json"}, dir.path().string(), 60);
     EXPECT_EQ(r.status, 0) << r.err;
-    return r.out;
+    const Json j = test::parse_json(r.out);
+    EXPECT_FALSE(j.is_discarded()) << r.out;
+    return j;
   }
   TempDir dir{"diag-sizes"};
   Synth synth;
@@ -173,28 +174,29 @@ class SizeCli : public ::testing::Test {
 
 TEST_F(SizeCli, PlantedGrainSizeDependenceIsDetectedAndTheBoxIsNotEvaluable) {
   // p ~ r: halving the grain lowers the curve by ln 2 at every depth (a planted, unconverged trend).
-  const std::string j = diagnose({{0.01, 0.2, 1.0}, {0.0075, 0.2, 0.75}, {0.005, 0.2, 0.5}}, "grain.db");
-  const std::string ps = effect_block(j, "particle_scale"), ce = effect_block(j, "container_effect");
-  EXPECT_NE(ps.find("\"evaluable\": true"), std::string::npos) << ps;
-  EXPECT_NE(ps.find("\"detected\": true"), std::string::npos) << ps;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(ps, m, std::regex("\"grain_size_exponent\": \\{\"value\": ([-0-9.eE+]+)")));
-  EXPECT_NEAR(std::stod(m[1]), 1.0, 1e-6);  // d ln p / d ln r of the planted p ~ r
-  EXPECT_NE(ps.find("\"plate_to_grain_ratio_finest\": {\"value\": 8"), std::string::npos) << ps;
-  EXPECT_NE(ce.find("\"evaluable\": false"), std::string::npos) << ce;
-  EXPECT_NE(ce.find("no box-size series"), std::string::npos) << ce;
+  const Json j = diagnose({{0.01, 0.2, 1.0}, {0.0075, 0.2, 0.75}, {0.005, 0.2, 0.5}}, "grain.db");
+  const Json ps = effect_block(j, "particle_scale"), ce = effect_block(j, "container_effect");
+  EXPECT_EQ(ps.value("evaluable", Json()), true) << ps;
+  EXPECT_EQ(ps.value("detected", Json()), true) << ps;
+  const Json params = ps.value("parameters", Json::object());
+  const Json exponent = params.value("grain_size_exponent", Json::object()).value("value", Json());
+  ASSERT_TRUE(exponent.is_number()) << ps;
+  EXPECT_NEAR(exponent.get<double>(), 1.0, 1e-6);  // d ln p / d ln r of the planted p ~ r
+  EXPECT_EQ(params.value("plate_to_grain_ratio_finest", Json::object()).value("value", Json()), 8) << ps;
+  EXPECT_EQ(ce.value("evaluable", Json()), false) << ce;
+  EXPECT_NE(ce.value("evidence", Json::object()).value("status", "").find("no box-size series"), std::string::npos) << ce;
 }
 
 TEST_F(SizeCli, ConvergedGrainSeriesIsQuietAndABoxTrendIsFound) {
   // Grain sizes 0.0075 and 0.005 agree (the coarsest 0.01 differs): converged. Boxes: p ~ 1/L.
-  const std::string j = diagnose({{0.01, 0.2, 1.3}, {0.0075, 0.2, 1.0}, {0.005, 0.2, 1.0},
+  const Json j = diagnose({{0.01, 0.2, 1.3}, {0.0075, 0.2, 1.0}, {0.005, 0.2, 1.0},
                                   {0.0075, 0.3, 0.667}, {0.0075, 0.4, 0.5}},
                                  "conv.db");
-  const std::string ps = effect_block(j, "particle_scale"), ce = effect_block(j, "container_effect");
-  EXPECT_NE(ps.find("\"evaluable\": true"), std::string::npos) << ps;
-  EXPECT_NE(ps.find("\"detected\": false"), std::string::npos) << ps;
-  EXPECT_NE(ce.find("\"evaluable\": true"), std::string::npos) << ce;
-  EXPECT_NE(ce.find("\"detected\": true"), std::string::npos) << ce;
+  const Json ps = effect_block(j, "particle_scale"), ce = effect_block(j, "container_effect");
+  EXPECT_EQ(ps.value("evaluable", Json()), true) << ps;
+  EXPECT_EQ(ps.value("detected", Json()), false) << ps;
+  EXPECT_EQ(ce.value("evaluable", Json()), true) << ce;
+  EXPECT_EQ(ce.value("detected", Json()), true) << ce;
 }
 
 // --extend local on size trends: the next step of each convergence study runs through the DEM. The
@@ -207,14 +209,15 @@ TEST_F(SizeCli, SizeTrendsAreExtendedByTheNextConvergenceStep) {
   write_db(db, {{0.02, 0.2, 1.4}, {0.015, 0.2, 1.0}, {0.015, 0.14, 1.5}}, synth);
   const Ran r = test::run_soilsweep({"diagnose", csv, "--db", db, "--json", "--extend", "local"}, dir.path().string(), 300);
   ASSERT_EQ(r.status, 0) << r.err;
-  const std::string& j = r.out;
-  ASSERT_NE(effect_block(j, "particle_scale").find("\"detected\": true"), std::string::npos) << j;
-  ASSERT_NE(effect_block(j, "container_effect").find("\"detected\": true"), std::string::npos) << j;
+  const Json j = test::parse_json(r.out);
+  ASSERT_FALSE(j.is_discarded()) << r.out;
+  ASSERT_EQ(effect_block(j, "particle_scale").value("detected", Json()), true) << j;
+  ASSERT_EQ(effect_block(j, "container_effect").value("detected", Json()), true) << j;
   for (const char* id : {"particle_scale", "container_effect"}) {
     SCOPED_TRACE(id);
-    const std::string row = gain_row(j, id);
-    ASSERT_FALSE(row.empty()) << j;
-    ASSERT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_after\": [0-9]"))) << row;
+    const Json row = gain_row(j, id);
+    ASSERT_FALSE(row.is_null()) << j;
+    ASSERT_TRUE(non_negative_number(row, "rmse_ln_p_after")) << row;
     std::string text;
     const auto spec = stored_spec(db, row, &text);
     ASSERT_TRUE(spec.has_value()) << row;
@@ -229,16 +232,17 @@ TEST_F(SizeCli, SizeTrendsAreExtendedByTheNextConvergenceStep) {
       EXPECT_NEAR(sp.bed().box_length_x_m(), 0.3, 1e-12) << spec_text;
       EXPECT_NEAR(sp.bed().box_length_y_m(), 0.3, 1e-12) << spec_text;
     }
-    EXPECT_NE(j.find(std::string(id) + " convergence: ln p at z_ref"), std::string::npos) << j;
-    std::fprintf(stderr, "[sizes] %s\n", row.c_str());
+    EXPECT_TRUE(has_note(j, std::string(id) + " convergence: ln p at z_ref")) << j;
+    std::fprintf(stderr, "[sizes] %s\n", row.dump().c_str());
   }
-  std::fprintf(stderr, "[sizes] %s\n", j.substr(j.find("\"notes\"")).c_str());
+  std::fprintf(stderr, "[sizes] notes: %s\n", notes_of(j).c_str());
 }
 
 // `soilsweep diagnose` with `--extend local` on a seeded synthetic data set with `plant`, against a
 // database of one synthetic soil (r 0.01 m, box 0.2 m); returns the JSON and the effect's gain row.
 struct Extended {
-  std::string json, row, db;
+  Json json, row;
+  std::string db;
 };
 Extended extend_planted(const TempDir& dir, Plant plant, std::uint64_t seed) {
   Extended e;
@@ -251,8 +255,9 @@ Extended extend_planted(const TempDir& dir, Plant plant, std::uint64_t seed) {
   write_db(e.db, {{0.01, 0.2, 1.0}}, syn);
   const Ran r = test::run_soilsweep({"diagnose", csv, "--db", e.db, "--json", "--extend", "local"}, dir.path().string(), 300);
   EXPECT_EQ(r.status, 0) << r.err;
-  e.json = r.out;
-  EXPECT_NE(effect_block(e.json, plant_name(plant)).find("\"detected\": true"), std::string::npos) << e.json;
+  e.json = test::parse_json(r.out);
+  EXPECT_FALSE(e.json.is_discarded()) << r.out;
+  EXPECT_EQ(effect_block(e.json, plant_name(plant)).value("detected", Json()), true) << r.out;
   e.row = gain_row(e.json, plant_name(plant));
   return e;
 }
@@ -265,11 +270,12 @@ Extended extend_planted(const TempDir& dir, Plant plant, std::uint64_t seed) {
 TEST(SizeCliPlates, PlateSizeEffectRunsTheBaseSoilAtEveryMeasuredPlate) {
   TempDir dir{"diag-plates"};
   const Extended x = extend_planted(dir, Plant::plate_size_effect, 3);
-  const std::string &j = x.json, &row = x.row, &db = x.db;
-  ASSERT_FALSE(row.empty()) << j;
-  EXPECT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_before\": [0-9]"))) << row;
-  EXPECT_TRUE(std::regex_search(row, std::regex("\"rmse_ln_p_after\": [0-9]"))) << row;
-  EXPECT_NE(j.find("plate_size_effect: simulated size exponent"), std::string::npos) << j;
+  const Json &j = x.json, &row = x.row;
+  const std::string& db = x.db;
+  ASSERT_FALSE(row.is_null()) << j;
+  EXPECT_TRUE(non_negative_number(row, "rmse_ln_p_before")) << row;
+  EXPECT_TRUE(non_negative_number(row, "rmse_ln_p_after")) << row;
+  EXPECT_TRUE(has_note(j, "plate_size_effect: simulated size exponent")) << j;
   auto d = db::Database::open(db);
   for (const double dp : {0.04, 0.16}) {
     bool found = false;
@@ -277,7 +283,7 @@ TEST(SizeCliPlates, PlateSizeEffectRunsTheBaseSoilAtEveryMeasuredPlate) {
       if (std::abs(v.diameter_m - dp) < 1e-9) found = true;
     EXPECT_TRUE(found) << "no stored run at plate " << dp;
   }
-  std::fprintf(stderr, "[plates] %s\n[plates] %s\n", row.c_str(), j.substr(j.find("\"notes\"")).c_str());
+  std::fprintf(stderr, "[plates] %s\n[plates] notes: %s\n", row.dump().c_str(), notes_of(j).c_str());
 }
 
 // --extend local on measured unload-reload cycles (the seeded Wong cycles): the base soil (one
@@ -288,8 +294,8 @@ TEST(SizeCliPlates, PlateSizeEffectRunsTheBaseSoilAtEveryMeasuredPlate) {
 TEST(SizeCliPlates, UnloadReloadRunsTheMeasuredCyclesThroughTheDem) {
   TempDir dir{"diag-unload"};
   const Extended x = extend_planted(dir, Plant::unload_reload, 4);
-  const std::string &j = x.json, &row = x.row;
-  ASSERT_FALSE(row.empty()) << j;
+  const Json &j = x.json, &row = x.row;
+  ASSERT_FALSE(row.is_null()) << j;
   std::string spec_text;
   const auto spec = stored_spec(x.db, row, &spec_text);
   ASSERT_TRUE(spec.has_value()) << row;
@@ -305,8 +311,8 @@ TEST(SizeCliPlates, UnloadReloadRunsTheMeasuredCyclesThroughTheDem) {
   for (int i = 0; i < sp.bevameter().unload_at_sinkage_m_size(); ++i)
     EXPECT_NEAR(sp.bevameter().unload_at_sinkage_m(i), planted.unload_at_m[static_cast<size_t>(i)], 4e-4)
         << "cycle " << i << "\n" << spec_text;
-  EXPECT_NE(j.find("unload_reload: simulated k0"), std::string::npos) << j;
-  std::fprintf(stderr, "[unload] %s\n[unload] %s\n", row.c_str(), j.substr(j.find("\"notes\"")).c_str());
+  EXPECT_TRUE(has_note(j, "unload_reload: simulated k0")) << j;
+  std::fprintf(stderr, "[unload] %s\n[unload] notes: %s\n", row.dump().c_str(), notes_of(j).c_str());
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ gtest_discover_tests(fitting_tests DISCOVERY_TIMEOUT 60)
 add_executable(fitting_command_tests
   test_commands.cpp
 )
-target_link_libraries(fitting_command_tests PRIVATE soilsweep_fitting soilsweep_db soilsweep_flags GTest::gtest_main)
+target_link_libraries(fitting_command_tests PRIVATE soilsweep_fitting soilsweep_db soilsweep_flags GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(fitting_command_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(fitting_command_tests soilsweep)
 gtest_discover_tests(fitting_command_tests DISCOVERY_TIMEOUT 60)

@@ -19,6 +19,7 @@
 #include "soilsweep/fitting/match.hpp"
 #include "soilsweep/fitting/preprocess.hpp"
 #include "soilsweep/fitting/trials.hpp"
+#include "../common/json.hpp"
 #include "support.hpp"
 
 namespace fs = std::filesystem;
@@ -70,29 +71,28 @@ class FitCommands : public ::testing::Test {
   fs::path dir_;
 };
 
-// All numbers of a JSON key in order of appearance.
+using Json = ::soilsweep::test::Json;
+// The --json output of a command, parsed (a discarded value when it is not JSON).
+Json parsed(const std::string& out) { return ::soilsweep::test::parse_json(out); }
+
+// All numbers of a JSON key in document order.
 std::vector<double> numbers_of(const std::string& json, const std::string& key) {
-  std::vector<double> out;
-  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
-  for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
-    out.push_back(std::stod((*it)[1]));
-  return out;
+  return ::soilsweep::test::numbers_of(parsed(json), key);
 }
 
-// All [lo, hi] pairs of a JSON key in order of appearance.
+// All [lo, hi] pairs of a JSON key in document order.
 std::vector<std::pair<double, double>> pairs_of(const std::string& json, const std::string& key) {
-  std::vector<std::pair<double, double>> out;
-  const std::regex re("\"" + key + "\": \\[(-?[0-9.eE+-]+), (-?[0-9.eE+-]+)\\]");
-  for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator(); ++it)
-    out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
-  return out;
+  return ::soilsweep::test::pairs_of(parsed(json), key);
 }
 
-// The string value of a JSON key (first occurrence; the values here have no escapes).
+// The string value of a JSON key (first occurrence).
 std::string string_of(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": \"([^\"]*)\""))) return "<no " + key + ">";
-  return m[1];
+  return ::soilsweep::test::string_of(parsed(json), key);
+}
+// Whether the JSON has the key somewhere, and whether some value of it equals `v`.
+bool has_key(const std::string& json, const std::string& key) { return ::soilsweep::test::has_key(parsed(json), key); }
+bool has_value(const std::string& json, const std::string& key, const Json& v) {
+  return ::soilsweep::test::has_value(parsed(json), key, v);
 }
 
 // A parameter line of the text output, "  NAME   = VALUE  95% [LO, HI] UNIT", in order of appearance.
@@ -115,9 +115,11 @@ void expect_6g(double printed, double value, const std::string& what) {
 TEST_F(FitCommands, FitBernsteinJsonMatchesTheLibrary) {
   const Proc r = run("fit " + data("lhs1.csv") + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
-  for (const char* key : {"\"fits\": [", "\"plate_diameter_m\"", "\"k_kN_per_m_n2\"", "\"n\"", "\"k_ci95\": [",
-                          "\"n_ci95\": [", "\"r2\"", "\"rmse_kPa\"", "\"points\""})
-    EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
+  ASSERT_FALSE(parsed(r.out).is_discarded()) << r.out;
+  EXPECT_TRUE(parsed(r.out)["fits"].is_array()) << r.out;
+  for (const char* key : {"plate_diameter_m", "k_kN_per_m_n2", "n", "r2", "rmse_kPa", "points"})
+    EXPECT_TRUE(has_key(r.out, key)) << key << " in " << r.out;
+  for (const char* key : {"k_ci95", "n_ci95"}) EXPECT_FALSE(pairs_of(r.out, key).empty()) << key << " in " << r.out;
   const auto d = numbers_of(r.out, "plate_diameter_m");
   ASSERT_EQ(d.size(), 2u);
   EXPECT_DOUBLE_EQ(d[0], 0.04);
@@ -134,8 +136,8 @@ TEST_F(FitCommands, FitBernsteinJsonMatchesTheLibrary) {
     EXPECT_NEAR(k[i], c.k.value * 1e-3, 1e-6 * k[i]);
     EXPECT_EQ(pts[i], c.points);
   }
-  EXPECT_NE(r.out.find("\"combined\": \"mean over trials\""), std::string::npos);
-  EXPECT_NE(r.out.find("\"contact_correction_mm\""), std::string::npos);
+  EXPECT_TRUE(has_value(r.out, "combined", "mean over trials"));
+  EXPECT_TRUE(has_key(r.out, "contact_correction_mm"));
   EXPECT_EQ(numbers_of(r.out, "trial_n").size(), 30u);  // 15 trials on each plate
   // ... and all points in one least squares with --pool (the earlier rule).
   const Proc pooled = run("fit " + data("lhs1.csv") + " --pool --json");
@@ -182,10 +184,10 @@ TEST_F(FitCommands, FitBernsteinJsonMatchesTheLibrary) {
 TEST_F(FitCommands, FitBekkerSaysIllPosedOnCloseMeasuredPlates) {
   const Proc r = run("fit " + data("pond-silt.csv") + " --law bekker --json");
   ASSERT_EQ(r.rc, 0) << r.err;
-  for (const char* key : {"kc_kN_per_m_n1", "kphi_kN_per_m_n2", "\"n\"", "kc_ci95", "kphi_ci95", "n_ci95",
-                          "condition_number", "\"reason\""})
-    EXPECT_NE(r.out.find(key), std::string::npos) << key;
-  EXPECT_NE(r.out.find("\"ill_posed\": true"), std::string::npos) << r.out;
+  for (const char* key : {"kc_kN_per_m_n1", "kphi_kN_per_m_n2", "n", "kc_ci95", "kphi_ci95", "n_ci95",
+                          "condition_number", "reason"})
+    EXPECT_TRUE(has_key(r.out, key)) << key;
+  EXPECT_TRUE(has_value(r.out, "ill_posed", true)) << r.out;
   const auto cond = numbers_of(r.out, "condition_number");
   ASSERT_FALSE(cond.empty());
   EXPECT_NEAR(cond[0], 805.9, 0.1);
@@ -254,24 +256,27 @@ TEST_F(FitCommands, FitOtherLawsAndComparison) {
   }
   const Proc cmp = run("fit " + data("lsmk.csv") + " --law compare --json");
   ASSERT_EQ(cmp.rc, 0) << cmp.err;
-  const std::regex model_re("\"model\": \"([a-z-]+)\", \"aic\": (-?[0-9.eE+-]+)");
-  const std::regex best_re("\"best_aic\": \"([a-z-]+)\"");
+  const Json cj = parsed(cmp.out);
+  ASSERT_TRUE(cj.contains("plates")) << cmp.out;
   std::map<std::string, int> seen;
   std::vector<std::string> best;
-  for (auto it = std::sregex_iterator(cmp.out.begin(), cmp.out.end(), best_re); it != std::sregex_iterator(); ++it)
-    best.push_back((*it)[1]);
+  std::vector<std::pair<std::string, double>> model_aic;  // (model, aic) of every ranked model, plate by plate
+  for (const auto& p : cj["plates"]) {
+    if (p.contains("best_aic") && p["best_aic"].is_string()) best.push_back(p["best_aic"]);
+    for (const auto& m : p.value("models", Json::array()))
+      if (m.contains("aic") && m["aic"].is_number()) model_aic.push_back({m.value("model", ""), m["aic"].get<double>()});
+  }
   ASSERT_EQ(best.size(), 2u) << cmp.out;
   std::vector<double> min_aic(2, 1e300);
   std::vector<std::string> argmin(2);
-  for (auto it = std::sregex_iterator(cmp.out.begin(), cmp.out.end(), model_re); it != std::sregex_iterator(); ++it) {
-    const std::string law = (*it)[1];
+  for (const auto& [law, aic] : model_aic) {
     const int plate = seen[law]++;
     ASSERT_LT(plate, 2) << law;
     ASSERT_TRUE(aic_of.count(law)) << law;
-    EXPECT_NEAR(std::stod((*it)[2]), aic_of[law][static_cast<size_t>(plate)], 1e-9 * std::abs(aic_of[law][static_cast<size_t>(plate)]))
+    EXPECT_NEAR(aic, aic_of[law][static_cast<size_t>(plate)], 1e-9 * std::abs(aic_of[law][static_cast<size_t>(plate)]))
         << law << " plate " << plate;
-    if (std::stod((*it)[2]) < min_aic[static_cast<size_t>(plate)]) {
-      min_aic[static_cast<size_t>(plate)] = std::stod((*it)[2]);
+    if (aic < min_aic[static_cast<size_t>(plate)]) {
+      min_aic[static_cast<size_t>(plate)] = aic;
       argmin[static_cast<size_t>(plate)] = law;
     }
   }
@@ -288,13 +293,17 @@ TEST_F(FitCommands, FitOtherLawsAndComparison) {
   ASSERT_EQ(pts.size(), 2u);
   ASSERT_EQ(numbers_of(rc.out, "points").size(), 1u) << rc.out;
   EXPECT_EQ(numbers_of(rc.out, "points")[0], pts[0] + pts[1]) << rc.out;
+  const Json rj = parsed(rc.out);
   for (const char* key : {"kc_prime", "kphi_prime", "n"}) {
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(rc.out, m, std::regex(std::string("\"") + key + "\": (-?[0-9.eE+-]+), \"" + key +
-                                                        "_ci95\": \\[(-?[0-9.eE+-]+), (-?[0-9.eE+-]+)\\]")))
-        << key << " in " << rc.out;
-    EXPECT_LE(std::stod(m[2]), std::stod(m[1])) << key;
-    EXPECT_GE(std::stod(m[3]), std::stod(m[1])) << key;
+    // The estimate and, next to it, its interval.
+    const std::string ci = std::string(key) + "_ci95";
+    ASSERT_TRUE(rj.contains(key) && rj[key].is_number()) << key << " in " << rc.out;
+    ASSERT_TRUE(rj.contains(ci) && rj[ci].is_array() && rj[ci].size() == 2 && rj[ci][0].is_number() &&
+                rj[ci][1].is_number()) << ci << " in " << rc.out;
+    const auto next = std::next(rj.find(key));
+    ASSERT_TRUE(next != rj.end() && next.key() == ci) << rc.out;
+    EXPECT_LE(rj[ci][0].get<double>(), rj[key].get<double>()) << key;
+    EXPECT_GE(rj[ci][1].get<double>(), rj[key].get<double>()) << key;
   }
   const Proc missing = run("fit " + data("lsmk.csv") + " --law reece");
   EXPECT_NE(missing.rc, 0);
@@ -324,7 +333,7 @@ TEST_F(FitCommands, KeepZeroFitsAnAlreadyZeroedCurveExactly) {
   const Proc est = run("fit " + f.string() + " --json");
   ASSERT_EQ(est.rc, 0) << est.err;
   EXPECT_NEAR(numbers_of(est.out, "n").at(0), 0.8, 1e-6);
-  EXPECT_NE(est.out.find("\"file_zero\": 1"), std::string::npos) << est.out;
+  EXPECT_TRUE(has_value(est.out, "file_zero", 1)) << est.out;
 }
 
 TEST_F(FitCommands, MalformedCsvNamesFileLineAndExpectation) {
@@ -433,19 +442,23 @@ TEST_F(FitCommands, MatchOnADatabase) {
   const fs::path dbp = make_database(dir_, &stored);
   const Proc fig = run("match --db " + dbp.string() + " --k 1986 --n 0.69 --diameter 0.4 --rule eq6 --json");
   ASSERT_EQ(fig.rc, 0) << fig.err;
-  const std::regex first("\"rank\": 1, \"job_id\": \"[0-9]+\", \"job\": \"([^\"]+)\"");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(fig.out, m, first)) << fig.out;
-  EXPECT_EQ(m[1], "fig14-sim");
+  // The job of the match ranked first (its rank 1 and its numeric job id checked).
+  auto first_job = [](const std::string& out) -> std::string {
+    const Json j = parsed(out);
+    if (!j.contains("matches") || j["matches"].empty()) return "<no match>";
+    const Json& m = j["matches"][0];
+    if (m.value("rank", 0) != 1) return "<first match not rank 1>";
+    if (!std::regex_match(m.value("job_id", ""), std::regex("[0-9]+"))) return "<job_id not a number>";
+    return m.value("job", "<no job>");
+  };
+  EXPECT_EQ(first_job(fig.out), "fig14-sim") << fig.out;
   // Equal areas, different n: Eq. 6 takes the wrong shape, L2 does not.
   const Proc e6 = run("match --db " + dbp.string() + " --k 1986 --n 0.69 --diameter 0.2 --rule eq6 --json");
-  ASSERT_TRUE(std::regex_search(e6.out, m, first)) << e6.out;
-  EXPECT_EQ(m[1], "equal-area-n030");
+  EXPECT_EQ(first_job(e6.out), "equal-area-n030") << e6.out;
   for (const char* rule : {"l2", "l2-linear"}) {
     const Proc l2 = run("match --db " + dbp.string() + " --k 1986 --n 0.69 --diameter 0.2 --rule " + rule + " --json");
-    ASSERT_TRUE(std::regex_search(l2.out, m, first)) << l2.out;
-    EXPECT_EQ(m[1], "fig14-shape") << rule;
-    EXPECT_NE(l2.out.find("\"curves_used\": false"), std::string::npos);  // --k/--n has no curve
+    EXPECT_EQ(first_job(l2.out), "fig14-shape") << rule << "\n" << l2.out;
+    EXPECT_TRUE(has_value(l2.out, "curves_used", false));  // --k/--n has no curve
   }
 
   // A measured target: the largest plate of pond-silt.csv (0.045 m), its law combined over the
@@ -499,13 +512,16 @@ TEST_F(FitCommands, MatchOnADatabase) {
   EXPECT_EQ(range[0].first, 0.0);
   EXPECT_NEAR(range[0].second, z_hi, 1e-9 * z_hi);
   EXPECT_EQ(numbers_of(all.out, "considered").at(0), static_cast<double>(stored.size()));
-  const std::regex row_re("\"rank\": ([0-9]+), \"job_id\": \"[0-9]+\", \"job\": \"([^\"]+)\"[^}]*\"eq6_rel\": "
-                          "(-?[0-9.eE+-]+), \"l2_log\": (-?[0-9.eE+-]+)[^}]*\"curves_used\": (true|false)");
   std::vector<Score> listed;
-  for (auto it = std::sregex_iterator(all.out.begin(), all.out.end(), row_re); it != std::sregex_iterator(); ++it) {
-    EXPECT_EQ(std::stoi((*it)[1]), static_cast<int>(listed.size()) + 1);
-    EXPECT_EQ((*it)[5], "true") << (*it)[2];  // both sides have a curve
-    listed.push_back({(*it)[2], std::stod((*it)[3]), std::stod((*it)[4])});
+  for (const auto& row : parsed(all.out).value("matches", Json::array())) {
+    // A complete row: rank, numeric job id, job, both scores and whether curves were compared.
+    if (!(row.value("rank", Json()).is_number_integer() && std::regex_match(row.value("job_id", ""), std::regex("[0-9]+")) &&
+          row.value("job", Json()).is_string() && row.value("eq6_rel", Json()).is_number() &&
+          row.value("l2_log", Json()).is_number() && row.value("curves_used", Json()).is_boolean()))
+      continue;
+    EXPECT_EQ(row["rank"].get<int>(), static_cast<int>(listed.size()) + 1);
+    EXPECT_TRUE(row["curves_used"].get<bool>()) << row["job"];  // both sides have a curve
+    listed.push_back({row["job"].get<std::string>(), row["eq6_rel"].get<double>(), row["l2_log"].get<double>()});
   }
   ASSERT_EQ(listed.size(), stored.size()) << all.out;
   for (size_t i = 0; i < listed.size(); ++i) {

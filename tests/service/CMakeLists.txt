@@ -17,7 +17,7 @@ add_executable(test_service_processes
   test_resume.cpp
 )
 target_link_libraries(test_service_processes PRIVATE soilsweep_scheduler soilsweep_worker soilsweep_db
-                      soilsweep_spec soilsweep_flags GTest::gtest_main spdlog::spdlog)
+                      soilsweep_spec soilsweep_flags GTest::gtest_main spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_definitions(test_service_processes PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(test_service_processes soilsweep)
 gtest_discover_tests(test_service_processes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "service;integration" TIMEOUT 180

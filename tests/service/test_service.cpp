@@ -10,6 +10,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../common/json.hpp"
 #include "cluster.hpp"
 #include "soilsweep/worker/dem_job.hpp"
 
@@ -25,10 +26,9 @@ std::vector<std::string> lines(const std::string& s) {
   return out;
 }
 
-std::string job_of(const std::string& json_line) {
-  const std::string tag = "{\"job\": \"";
-  if (json_line.rfind(tag, 0) != 0) return {};
-  return json_line.substr(tag.size(), json_line.find('"', tag.size()) - tag.size());
+// The job key of a result row of query --json ("" when the line is not a JSON object with one).
+std::string job_of(const Json& row) {
+  return row.is_object() && row.contains("job") && row["job"].is_string() ? row["job"].get<std::string>() : "";
 }
 
 TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
@@ -44,7 +44,7 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
   // Readers while the sweep writes: every run succeeds, never "database is locked", and every row
   // it prints is complete (identical to the row the finished database holds for that job).
   std::atomic<bool> finished{false};
-  std::vector<std::string> seen;
+  std::vector<Json> seen;
   std::string problems;
   int runs = 0;
   int mid_sweep_runs = 0;  // queries that saw some but not all of the 8 rows: the sweep was writing
@@ -54,7 +54,7 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
       const auto r = run_soilsweep({"query", "--db", c.db_path, "--json"}, c.dir.path().string(), 30);
       ++runs;
       if (r.status != 0 || r.err.find("locked") != std::string::npos) problems += "status " + std::to_string(r.status) + ": " + r.err;
-      const auto ls = lines(r.out);
+      const auto ls = parse_json_lines(r.out);
       if (ls.size() < max_rows) problems += "row count went down\n";
       max_rows = std::max(max_rows, ls.size());
       if (!ls.empty() && ls.size() < 8) ++mid_sweep_runs;
@@ -74,14 +74,14 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
 
   const auto final_q = run_soilsweep({"query", "--db", c.db_path, "--json"}, c.dir.path().string());
   ASSERT_EQ(final_q.status, 0) << final_q.err;
-  std::map<std::string, std::string> final_rows;
-  for (const auto& l : lines(final_q.out)) final_rows[job_of(l)] = l;
+  std::map<std::string, Json> final_rows;
+  for (const auto& l : parse_json_lines(final_q.out)) final_rows[job_of(l)] = l;
   ASSERT_EQ(final_rows.size(), 8u);
   for (const auto& l : seen) EXPECT_EQ(l, final_rows[job_of(l)]) << "partial or changed row seen while writing";
   for (const auto& [job, l] : final_rows) {
-    for (const char* f : {"\"static_friction\": ", "\"pull_off_force_n\": ", "\"precompression_m\": ", "\"diameter_m\": ",
-                          "\"k_kN_per_m_n2\": ", "\"n\": ", "\"porosity\": ", "\"r2\": "})
-      EXPECT_NE(l.find(f), std::string::npos) << f << " missing in " << l;
+    for (const char* f : {"static_friction", "pull_off_force_n", "precompression_m", "diameter_m", "k_kN_per_m_n2", "n",
+                          "porosity", "r2"})
+      EXPECT_TRUE(l.contains(f)) << f << " missing in " << l;
   }
 
   // Stored values are what the workers computed: the stored JobResult, the result columns and the
@@ -119,15 +119,23 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
   // status --json: counts per state.
   const auto st = run_soilsweep({"status", "tiny", "--scheduler", c.client_ep(), "--json"}, c.dir.path().string());
   ASSERT_EQ(st.status, 0) << st.err;
-  EXPECT_NE(st.out.find("\"name\": \"tiny\", \"state\": \"done\", \"total\": 8, \"queued\": 0, \"leased\": 0, \"done\": 8"),
-            std::string::npos)
-      << st.out;
+  const Json sj = parse_json(st.out);
+  bool tiny_done = false;  // the sweep's counts, in this order: name, state, total, queued, leased, done
+  for (const auto& w : sj.value("sweeps", Json::array())) {
+    std::vector<std::string> keys;
+    for (auto it = w.begin(); it != w.end(); ++it) keys.push_back(it.key());
+    const std::vector<std::string> first(keys.begin(), keys.begin() + std::min<size_t>(6, keys.size()));
+    tiny_done |= first == std::vector<std::string>{"name", "state", "total", "queued", "leased", "done"} &&
+                 w["name"] == "tiny" && w["state"] == "done" && w["total"] == 8 && w["queued"] == 0 && w["leased"] == 0 &&
+                 w["done"] == 8;
+  }
+  EXPECT_TRUE(tiny_done) << st.out;
 
   // query filters and units: k in kN/m^(n+2).
   const double k_kn = rows.front().k_si * 1e-3;
   const auto qf = run_soilsweep({"query", "--db", c.db_path, "--json", "--friction", "0.4", "--diameter", "0.06"},
                                 c.dir.path().string());
-  EXPECT_EQ(lines(qf.out).size(), 2u) << qf.out;
+  EXPECT_EQ(parse_json_lines(qf.out).size(), 2u) << qf.out;
   const auto qk = run_soilsweep({"query", "--db", c.db_path, "--csv", "--k-min", std::to_string(k_kn * 0.999999),
                                  "--k-max", std::to_string(k_kn * 1.000001)},
                                 c.dir.path().string());
@@ -136,7 +144,13 @@ TEST(Service, EndToEndTinySweepTwoWorkersWithConcurrentQueries) {
   // export: results and curves.
   const auto ej = run_soilsweep({"export", "--db", c.db_path, "--format", "json"}, c.dir.path().string());
   ASSERT_EQ(ej.status, 0) << ej.err;
-  EXPECT_NE(ej.out.find("\"curve\": [{\"t_s\": "), std::string::npos);
+  const Json ex = parse_json(ej.out);
+  bool curve_with_t = false;  // a row's curve: a list of points, the first key of a point t_s
+  for (const auto& row : ex.is_array() ? ex : Json::array())
+    if (row.contains("curve") && row["curve"].is_array() && !row["curve"].empty() && row["curve"][0].is_object() &&
+        !row["curve"][0].empty() && row["curve"][0].begin().key() == "t_s")
+      curve_with_t = true;
+  EXPECT_TRUE(curve_with_t) << ej.out.substr(0, 2000);
   const auto ec = run_soilsweep({"export", "--db", c.db_path, "--format", "csv", "--curves"}, c.dir.path().string());
   size_t points = 0;
   for (const auto& r : rows) points += db::curve(d, r.job_id).size();
