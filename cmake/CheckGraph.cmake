@@ -37,8 +37,8 @@ function(soilsweep_forbid target)
 endfunction()
 
 soilsweep_forbid(soilsweep_dem "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db")
-soilsweep_forbid(soilsweep_fitting "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
-soilsweep_forbid(soilsweep_diagnose "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem")
+soilsweep_forbid(soilsweep_fitting "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem" "nlohmann")
+soilsweep_forbid(soilsweep_diagnose "zmq" "ZMQ" "SQLite" "sqlite" "protobuf" "soilsweep_proto" "soilsweep_db" "soilsweep_dem" "nlohmann")
 # db/ stores the JobResult blob as received, so it may use the generated messages (soilsweep_proto),
 # but not the spec library or any service module.
 soilsweep_forbid(soilsweep_db "zmq" "ZMQ" "soilsweep_dem" "soilsweep_spec" "soilsweep_transport" "soilsweep_scheduler"
