@@ -6,8 +6,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "../diagnose/synth.hpp"
-#include "../service/support.hpp"
+#include "../common/synth.hpp"
+#include "db_helpers.hpp"
+#include "../common/processes.hpp"
 #include "soilsweep/analysis/diagnose.hpp"
 #include "soilsweep/analysis/reproduce.hpp"
 #include "soilsweep/db/database.hpp"
@@ -39,29 +40,8 @@ void write_db(const std::string& path, const Synth& s) {
     jobs.push_back(j);
   }
   db::submit_sweep(d, {"grid", "test", "", ""}, jobs, 1.0);
-  for (std::size_t i = 0; i < factors.size(); ++i) {
-    auto job = db::find_job(d, jobs[i].job_key);
-    ASSERT_TRUE(job);
-    v1::JobResult r;
-    r.set_job_key(jobs[i].job_key);
-    for (int k = 1; k <= 80; ++k) {
-      auto* t = r.add_trace();
-      t->set_sinkage_m(0.0005 * k);
-      t->set_pressure_pa(factors[i] * s.population(0.0005 * k, 0.08));
-    }
-    const double p1 = factors[i] * s.population(0.005, 0.08), p2 = factors[i] * s.population(0.04, 0.08);
-    const double n = std::log(p2 / p1) / std::log(8.0);
-    r.mutable_fit()->set_n(n);
-    r.mutable_fit()->set_k_si(p2 / std::pow(0.04, n));
-    r.mutable_fit()->set_points(80);
-    db::Transaction tx(d);
-    job->state = db::JobState::Done;
-    job->attempts = 1;
-    job->lease_token = 1;
-    db::write_job(d, *job);
-    db::insert_result(d, job->id, 1, "synthetic", r, 2.0);
-    tx.commit();
-  }
+  for (std::size_t i = 0; i < factors.size(); ++i)
+    store_synthetic_result(d, jobs[i].job_key, [&](double z) { return factors[i] * s.population(z, 0.08); });
 }
 
 // Records what it is asked and answers with a fixed kind; a Done run returns the base curve x 0.9.

@@ -235,9 +235,12 @@ a2=$(SOILSWEEP_SCHEDULER_ARGS="--lease-grace $A_LEASE_GRACE_S --resume-grace 4 -
 # holds the last leases depends on timing (the first run may leave one job or several), so the test
 # kills whichever holds one, not a fixed one.
 queue_empty_busy_worker() {  # prints a worker that holds a lease while nothing is queued
-  local w
-  [ "$(sched_status "$ra" --json | sweep_field queued)" = 0 ] || return 1
-  for w in "$node-$a2-0" "$node-$a2-1"; do holds_lease "$ra" "$w" && { echo "$w"; return 0; }; done
+  # One status call for both facts (the window can be a few seconds with the batched force loop):
+  # the sweep line says "N queued", a worker line "  ID: 1/1 busy".
+  local st w
+  st=$(sched_status "$ra") || return 1
+  grep -q "^sweep .*, 0 queued," <<<"$st" || return 1
+  for w in "$node-$a2-0" "$node-$a2-1"; do grep -q "^  $w: 1/1 busy" <<<"$st" && { echo "$w"; return 0; }; done
   return 1
 }
 (

@@ -1,22 +1,23 @@
-# tests for fitting
+# fitting/: laws and fits against known parameters, measured-data reading, matching, interval
+# coverage, the trend and claim rules of the paper reproduction, and the effect detectors of
+# diagnosis on planted effects in seeded synthetic data.
 add_executable(fitting_tests
-  test_bernstein.cpp
-  test_bekker.cpp
-  test_measured.cpp
-  test_laws.cpp
-  test_match.cpp
-  test_coverage.cpp
+  bernstein_test.cpp
+  bekker_test.cpp
+  measured_test.cpp
+  laws_test.cpp
+  match_test.cpp
+  coverage_test.cpp
+  trends_test.cpp
+  diagnose_detectors_test.cpp
 )
-target_link_libraries(fitting_tests PRIVATE soilsweep_fitting soilsweep_flags GTest::gtest_main)
+target_link_libraries(fitting_tests PRIVATE soilsweep_fitting soilsweep_diagnose diagnose_synth soilsweep_flags
+                      GTest::gtest_main)
 target_compile_definitions(fitting_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 gtest_discover_tests(fitting_tests DISCOVERY_TIMEOUT 60)
 
-# The fit/match/plot commands as real processes (needs the soilsweep binary and db/).
-add_executable(fitting_command_tests
-  test_commands.cpp
-)
-target_link_libraries(fitting_command_tests PRIVATE soilsweep_fitting soilsweep_db soilsweep_flags GTest::gtest_main
-                      nlohmann_json::nlohmann_json)
-target_compile_definitions(fitting_command_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
-add_dependencies(fitting_command_tests soilsweep)
-gtest_discover_tests(fitting_command_tests DISCOVERY_TIMEOUT 60)
+# Detection and false-positive rates over many seeds (the numbers in docs/diagnosis.md).
+add_executable(diagnose_study diagnose_study_test.cpp)
+target_link_libraries(diagnose_study PRIVATE diagnose_synth soilsweep_diagnose soilsweep_flags GTest::gtest_main)
+target_compile_definitions(diagnose_study PRIVATE ${SOILSWEEP_TEST_DEFS})
+gtest_discover_tests(diagnose_study DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)

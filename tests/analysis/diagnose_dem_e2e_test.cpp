@@ -15,12 +15,12 @@
 #include <limits>
 #include <regex>
 
-#include "../service/cluster.hpp"
+#include "../common/cluster.hpp"
 #include "soilsweep/spec/spec.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "db_helpers.hpp"
-#include "synth.hpp"
+#include "../common/synth.hpp"
 
 namespace soilsweep::diagnose_test {
 namespace {
@@ -130,7 +130,7 @@ class DemEndToEnd : public ::testing::Test {
       std::snprintf(name, sizeof name, "measured-%.0fmm.csv", d * 1e3);
       const std::string f = w.dir / name;
       std::ofstream out(f);
-      out << "# soilsweep run of a two-layer tiny bed (tests/diagnose/test_dem_e2e.cpp)\n"
+      out << "# soilsweep run of a two-layer tiny bed (tests/analysis/diagnose_dem_e2e_test.cpp)\n"
              "trial,plate_diameter_m,sinkage_m,pressure_Pa\n";
       for (int s : kSeeds) {
         const std::string trace = run_dir(d, s) + "/trace.csv";

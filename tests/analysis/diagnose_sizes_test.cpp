@@ -11,13 +11,13 @@
 #include <filesystem>
 #include <regex>
 
-#include "../service/support.hpp"
+#include "../common/processes.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/spec/spec.hpp"
 #include "db_helpers.hpp"
-#include "synth.hpp"
+#include "../common/synth.hpp"
 
 namespace soilsweep::diagnose_test {
 namespace {
@@ -116,31 +116,8 @@ void write_db(const std::string& path, const std::vector<Soil>& soils, const Syn
     jobs.push_back(j);
   }
   db::submit_sweep(d, {"sizes", "test", "", ""}, jobs, 1.0);
-  for (size_t i = 0; i < soils.size(); ++i) {
-    auto job = db::find_job(d, jobs[i].job_key);
-    ASSERT_TRUE(job);
-    v1::JobResult r;
-    r.set_job_key(jobs[i].job_key);
-    for (int k = 1; k <= 80; ++k) {
-      const double z = 0.0005 * k;
-      auto* t = r.add_trace();
-      t->set_sinkage_m(z);
-      t->set_pressure_pa(soils[i].factor * s.population(z, 0.08));
-    }
-    // Bernstein law through the curve's ends (the detectors use the curve itself).
-    const double p1 = soils[i].factor * s.population(0.005, 0.08), p2 = soils[i].factor * s.population(0.04, 0.08);
-    const double n = std::log(p2 / p1) / std::log(8.0);
-    r.mutable_fit()->set_n(n);
-    r.mutable_fit()->set_k_si(p2 / std::pow(0.04, n));
-    r.mutable_fit()->set_points(80);
-    db::Transaction tx(d);
-    job->state = db::JobState::Done;
-    job->attempts = 1;
-    job->lease_token = 1;
-    db::write_job(d, *job);
-    db::insert_result(d, job->id, 1, "synthetic", r, 2.0);
-    tx.commit();
-  }
+  for (size_t i = 0; i < soils.size(); ++i)
+    store_synthetic_result(d, jobs[i].job_key, [&](double z) { return soils[i].factor * s.population(z, 0.08); });
 }
 
 // The entry of effect `id` in diagnose's JSON (an empty object when there is none).

@@ -2,7 +2,9 @@
 // Helpers of the diagnosis tests that read diagnose's JSON (parsed) and the database it wrote.
 #include <google/protobuf/text_format.h>
 
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <regex>
 #include <string>
@@ -10,11 +12,38 @@
 #include "../common/json.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
+#include "soilsweep/db/results.hpp"
 #include "soilsweep/proto/soilsweep.pb.h"
 
 namespace soilsweep::diagnose_test {
 
 using test::Json;
+
+// A finished job of a synthetic database: its result is the curve p(z) on z = 0.5..40 mm (80 points)
+// with the Bernstein law through the curve's values at 5 and 40 mm (the detectors use the curve
+// itself), stored as the scheduler stores a worker's result.
+inline void store_synthetic_result(db::Database& d, const std::string& job_key, const std::function<double(double)>& p) {
+  auto job = db::find_job(d, job_key);
+  if (!job) throw std::runtime_error("store_synthetic_result: no job " + job_key);
+  v1::JobResult r;
+  r.set_job_key(job_key);
+  for (int k = 1; k <= 80; ++k) {
+    auto* t = r.add_trace();
+    t->set_sinkage_m(0.0005 * k);
+    t->set_pressure_pa(p(0.0005 * k));
+  }
+  const double n = std::log(p(0.04) / p(0.005)) / std::log(8.0);
+  r.mutable_fit()->set_n(n);
+  r.mutable_fit()->set_k_si(p(0.04) / std::pow(0.04, n));
+  r.mutable_fit()->set_points(80);
+  db::Transaction tx(d);
+  job->state = db::JobState::Done;
+  job->attempts = 1;
+  job->lease_token = 1;
+  db::write_job(d, *job);
+  db::insert_result(d, job->id, 1, "synthetic", r, 2.0);
+  tx.commit();
+}
 
 // The gain row of one effect in diagnose's JSON document (null when there is none).
 inline Json gain_row(const Json& diagnosis, const std::string& effect) {

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "../common/json.hpp"
-#include "cluster.hpp"
+#include "../common/cluster.hpp"
 #include "soilsweep/worker/dem_job.hpp"
 
 namespace soilsweep::test {

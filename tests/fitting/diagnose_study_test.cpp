@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "synth.hpp"
+#include "../common/synth.hpp"
 
 namespace soilsweep::diagnose_test {
 namespace {
@@ -24,7 +24,7 @@ TEST(DiagnoseStudy, RatesOverSeeds) {
   const int N = seeds();
   std::printf("[study] %d seeds per row; cell = fraction of data sets in which the column's effect was reported;\n"
               "[study] 'any other' = data sets with an effect other than the planted one (the counts in "
-              "tests/diagnose/test_detectors.cpp)\n", N);
+              "tests/fitting/diagnose_detectors_test.cpp)\n", N);
   std::printf("[study] %-26s", "planted (form)");
   for (const auto& id : dg::effect_ids()) std::printf(" %9.9s", id.c_str());
   std::printf(" %9s %9s\n", "detected", "any other");

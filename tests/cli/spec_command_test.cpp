@@ -5,7 +5,7 @@
 
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/expand.hpp"
-#include "test_util.hpp"
+#include "../common/test_util.hpp"
 
 namespace soilsweep {
 namespace {

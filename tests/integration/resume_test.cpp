@@ -5,7 +5,7 @@
 // a silent scheduler (--give-up-after, exit 75); --endpoints-file names the ports the system chose.
 #include <csignal>
 
-#include "cluster.hpp"
+#include "../common/cluster.hpp"
 
 namespace soilsweep::test {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
-#include "support.hpp"
+#include "processes.hpp"
 
 namespace soilsweep::test {
 

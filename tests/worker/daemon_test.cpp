@@ -5,13 +5,13 @@
 
 #include <thread>
 
-#include "fixtures.hpp"
+#include "../common/fixtures.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/scheduler/broker.hpp"
 #include "soilsweep/scheduler/client.hpp"
 #include "soilsweep/worker/daemon.hpp"
-#include "support.hpp"
+#include "../common/processes.hpp"
 
 namespace soilsweep::test {
 namespace {

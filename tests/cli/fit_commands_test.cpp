@@ -20,7 +20,7 @@
 #include "soilsweep/fitting/preprocess.hpp"
 #include "soilsweep/fitting/trials.hpp"
 #include "../common/json.hpp"
-#include "support.hpp"
+#include "../fitting/support.hpp"
 
 namespace fs = std::filesystem;
 

@@ -7,12 +7,12 @@
 #include <set>
 #include <tuple>
 
-#include "fixtures.hpp"
+#include "../common/fixtures.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
 #include "soilsweep/scheduler/job_book.hpp"
 #include "soilsweep/spec/spec.hpp"
-#include "support.hpp"
+#include "../common/processes.hpp"
 
 namespace soilsweep::test {
 namespace {

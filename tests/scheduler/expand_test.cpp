@@ -5,7 +5,7 @@
 
 #include "soilsweep/scheduler/expand.hpp"
 #include "soilsweep/spec/spec.hpp"
-#include "test_util.hpp"
+#include "../common/test_util.hpp"
 
 namespace soilsweep {
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "../common/json.hpp"
-#include "synth.hpp"
+#include "../common/synth.hpp"
 
 namespace soilsweep::diagnose_test {
 namespace {

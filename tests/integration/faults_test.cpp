@@ -16,7 +16,7 @@
 #include <map>
 #include <set>
 
-#include "cluster.hpp"
+#include "../common/cluster.hpp"
 #include "soilsweep/proto/protocol.hpp"
 #include "soilsweep/scheduler/client.hpp"
 #include "soilsweep/worker/dem_job.hpp"

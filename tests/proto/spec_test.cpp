@@ -5,7 +5,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "soilsweep/spec/spec.hpp"
-#include "test_util.hpp"
+#include "../common/test_util.hpp"
 
 namespace soilsweep {
 namespace {

@@ -2,12 +2,12 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
-#include "fixtures.hpp"
+#include "../common/fixtures.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/measurements.hpp"
 #include "soilsweep/db/schema.hpp"
-#include "support.hpp"
+#include "../common/processes.hpp"
 
 namespace soilsweep::test {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "../common/binomial.hpp"
 #include "soilsweep/fitting/diagnose_models.hpp"
-#include "synth.hpp"
+#include "../common/synth.hpp"
 
 namespace soilsweep::diagnose_test {
 namespace {

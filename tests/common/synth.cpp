@@ -1,7 +1,7 @@
 // Synthetic measured data with one planted effect (see synth.hpp).
 #include "synth.hpp"
 
-#include "../common/draws.hpp"
+#include "draws.hpp"
 #include "../fitting/support.hpp"
 
 #include <algorithm>
@@ -240,7 +240,7 @@ Synth make_synthetic(const SynthOptions& opt, std::uint64_t seed) {
 void write_csv(const Synth& s, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write " + path);
-  out << "# synthetic measured data (tests/diagnose/synth.cpp): soil '" << s.soil
+  out << "# synthetic measured data (tests/common/synth.cpp): soil '" << s.soil
       << "', planted effect: hidden from the analysis\n";
   out << "trial,plate_diameter_m,point,sinkage_mm,pressure_kPa\n";
   out.precision(10);
