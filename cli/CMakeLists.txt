@@ -14,6 +14,7 @@ add_executable(soilsweep
   cmd_status.cpp
   cmd_cancel.cpp
   cmd_sweep.cpp
+  local_workers.cpp
   cmd_query.cpp
   cmd_export.cpp
   cmd_diagnose.cpp

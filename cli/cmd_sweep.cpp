@@ -2,25 +2,22 @@
 // loopback and N local `soilsweep worker` processes run the sweep to the end; a progress bar while
 // it runs, a summary table at the end; exit 0 when every job is done (3 when some failed).
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
 #include <memory>
 #include <thread>
 #include <vector>
 
 #include "commands.hpp"
+#include "local_workers.hpp"
 #include "result_format.hpp"
 #include "service_common.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/scheduler/broker.hpp"
 #include "soilsweep/scheduler/client.hpp"
-
-extern char** environ;
 
 namespace soilsweep::cli {
 namespace {
@@ -37,68 +34,8 @@ struct SweepArgs {
   std::int64_t bed_cache_mb = -1;  // -1 = the worker's default
 };
 
-double mono_s() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
-std::string self_exe() {
-  std::error_code ec;
-  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("soilsweep") : p.string();
-}
-
-pid_t spawn_worker(const SweepArgs& a, const std::string& endpoint, int index) {
-  std::vector<std::string> args = {"soilsweep", "worker", "--connect", endpoint,
-                                   "--threads", std::to_string(a.threads), "--jobs", std::to_string(a.jobs),
-                                   "--heartbeat", std::to_string(a.cfg.heartbeat_interval_s),
-                                   "--liveness", std::to_string(a.cfg.liveness),
-                                   "--id", "local-" + std::to_string(getpid()) + "-w" + std::to_string(index),
-                                   "--log-level", a.log_level};
-  if (!a.spool.empty()) {
-    args.push_back("--spool");
-    args.push_back(a.spool);
-  }
-  if (!a.bed_cache.empty()) {
-    args.push_back("--bed-cache");
-    args.push_back(a.bed_cache);
-  }
-  if (a.bed_cache_mb >= 0) {
-    args.push_back("--bed-cache-mb");
-    args.push_back(std::to_string(a.bed_cache_mb));
-  }
-  std::vector<char*> argv;
-  for (auto& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const std::string exe = self_exe();
-  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-    throw ExitCode{fail("sweep: cannot start a worker process (" + exe + ")")};
-  }
-  return pid;
-}
-
-void stop_workers(std::vector<pid_t>& pids, double wait_s) {
-  for (pid_t p : pids)
-    if (p > 0) kill(p, SIGTERM);
-  const double until = mono_s() + wait_s;
-  for (pid_t& p : pids) {
-    while (p > 0) {
-      int st = 0;
-      const pid_t r = waitpid(p, &st, WNOHANG);
-      if (r == p || r < 0) {
-        p = 0;
-        break;
-      }
-      if (mono_s() > until) {
-        kill(p, SIGKILL);
-        waitpid(p, &st, 0);
-        p = 0;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  }
+LocalWorkerOptions worker_options(const SweepArgs& a) {
+  return {a.threads, a.jobs, a.cfg.heartbeat_interval_s, a.cfg.liveness, a.log_level, a.spool, a.bed_cache, a.bed_cache_mb};
 }
 
 int summary(const SweepArgs& a, const std::string& name, double wall_s) {
@@ -168,7 +105,7 @@ void run_sweep(SweepArgs& a) {
                a.db.c_str(), static_cast<long long>(sub.jobs_failed_before()), a.workers);
 
   std::vector<pid_t> pids;
-  for (int i = 0; i < a.workers; ++i) pids.push_back(spawn_worker(a, broker->worker_endpoint(), i));
+  for (int i = 0; i < a.workers; ++i) pids.push_back(spawn_worker(worker_options(a), broker->worker_endpoint(), i));
   int respawns = 0;
   const bool tty = isatty(STDERR_FILENO) != 0;
   long long last_done = -1;
@@ -213,7 +150,7 @@ void run_sweep(SweepArgs& a) {
         }
         ++respawns;
         spdlog::warn("sweep: worker process {} ended (status {}); starting another", pids[i], st);
-        pids[i] = spawn_worker(a, broker->worker_endpoint(), a.workers + respawns);
+        pids[i] = spawn_worker(worker_options(a), broker->worker_endpoint(), a.workers + respawns);
       }
     }
     if (std::all_of(pids.begin(), pids.end(), [](pid_t p) { return p == 0; })) {
