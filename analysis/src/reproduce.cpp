@@ -57,18 +57,15 @@ Status load(const Args& a, Inputs& in) {
     auto sweep = pick_sweep(d, a, in);
     if (!sweep) return sweep.error();
     in.sweep = *sweep;
-    const auto jobs = db::jobs_of_sweep(d, in.sweep);
     db::ResultFilter f;
     f.sweep = in.sweep;
-    LoadOptions lo;
-    lo.fitted_only = false;
+    LoadOptions lo;  // fitted results of the sweep, with their job rows and stored results
     lo.with_result = true;
     for (auto& run : load_runs(d, f, lo)) {
       const db::ResultView& r = run.row;
-      if (!r.fit_ok) continue;
-      const auto row = std::find_if(jobs.begin(), jobs.end(), [&](const db::JobRow& j) { return j.id == r.job_id; });
+      const db::JobRow* row = &run.job;
       const auto& res = run.result;
-      if (row == jobs.end() || !res) continue;
+      if (row->id != r.job_id || !res) continue;
       Job j;
       j.job_id = r.job_id;
       j.job_key = r.job_key;
