@@ -13,6 +13,7 @@
 #include <functional>
 #include <sstream>
 
+#include "../common/processes.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
@@ -28,13 +29,6 @@ struct Proc {
   int rc = -1;
   std::string out, err;
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Coefficients of the planted grid: ln p(z_ref) and porosity are linear in the level indices.
 struct Plant {
@@ -176,7 +170,7 @@ class ReproduceCommand : public ::testing::Test {
     while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
     const int st = pclose(p);
     r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.err = slurp(err);
+    r.err = test::read_file(err);
     return r;
   }
 
@@ -186,7 +180,7 @@ class ReproduceCommand : public ::testing::Test {
     const Proc r = run("reproduce --db " + db.string() + " --out " + (dir_ / "doc.md").string() + " --figures " +
                        (dir_ / "fig").string() + " " + extra);
     EXPECT_EQ(r.rc, 0) << r.err;
-    return slurp(dir_ / "doc.md");
+    return test::read_file(dir_ / "doc.md");
   }
 
   fs::path dir_;
@@ -249,11 +243,11 @@ TEST_F(ReproduceCommand, PaperTrendsAgreeRangesAndSelectionAreThePlantedOnes) {
   const Proc again = run("reproduce --db " + (dir_ / "soils.db").string() + " --out " + (dir_ / "doc.md").string() +
                          " --figures " + (dir_ / "fig").string() + " --no-figures");
   EXPECT_EQ(again.rc, 0) << again.err;
-  EXPECT_TRUE(slurp(dir_ / "doc.md") == doc);
+  EXPECT_TRUE(test::read_file(dir_ / "doc.md") == doc);
   const Proc four = run("reproduce --db " + (dir_ / "soils.db").string() + " --out " + (dir_ / "four.md").string() +
                         " --no-figures --job-threads 4");
   EXPECT_EQ(four.rc, 0) << four.err;
-  EXPECT_NE(slurp(dir_ / "four.md").find("4 thread(s) per job."), std::string::npos);
+  EXPECT_NE(test::read_file(dir_ / "four.md").find("4 thread(s) per job."), std::string::npos);
   // Reasons are listed for the claims that differ only.
   const std::string reasons = doc.substr(doc.find("## 6."));
   EXPECT_EQ(row_of(reasons, "trend.precompression_stiffens"), "");
@@ -294,7 +288,7 @@ TEST_F(ReproduceCommand, FiguresInThePaperLayout) {
     EXPECT_NE(doc.find("(fig/figure-" + std::to_string(n) + ".png)"), std::string::npos) << n;
   }
   // Figure 10: pre-compression 0.1 m, plate 0.2 m, 4 x 4 panels, POF across.
-  const std::string gp = slurp(dir_ / "fig" / "figure-10.gp");
+  const std::string gp = test::read_file(dir_ / "fig" / "figure-10.gp");
   EXPECT_NE(gp.find("set multiplot layout 4,4 rowsfirst"), std::string::npos);
   EXPECT_NE(gp.find("SF 0.2, POF 0 N"), std::string::npos);
   EXPECT_LT(gp.find("SF 0.2, POF -60 N"), gp.find("SF 0.4, POF 0 N"));
@@ -323,7 +317,7 @@ TEST_F(ReproduceCommand, SeveralSweepsNeedSweepName) {
   EXPECT_NE(empty.err.find("sweep 'other' has no result with a fit"), std::string::npos) << empty.err;
   const Proc ok = run("reproduce --db " + db.string() + " --sweep planted --out " + out + " --no-figures");
   EXPECT_EQ(ok.rc, 0) << ok.err;
-  EXPECT_NE(slurp(out).find("--sweep planted"), std::string::npos);
+  EXPECT_NE(test::read_file(out).find("--sweep planted"), std::string::npos);
 }
 
 TEST_F(ReproduceCommand, FidelityStudyComparesEachVariantWithTheReference) {
@@ -349,7 +343,7 @@ TEST_F(ReproduceCommand, FidelityStudyComparesEachVariantWithTheReference) {
     const Proc r = run("reproduce --db " + db.string() + " --out " + (dir_ / "doc.md").string() +
                        " --no-figures --fidelity-db " + (dir_ / "fidelity.db").string());
     EXPECT_EQ(r.rc, 0) << r.err;
-    const std::string doc = slurp(dir_ / "doc.md");
+    const std::string doc = test::read_file(dir_ / "doc.md");
     fs::remove(dir_ / "fidelity.db");
     return doc;
   };

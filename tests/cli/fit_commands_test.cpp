@@ -12,6 +12,7 @@
 #include <regex>
 #include <sstream>
 
+#include "../common/processes.hpp"
 #include "soilsweep/db/database.hpp"
 #include "soilsweep/db/jobs.hpp"
 #include "soilsweep/db/results.hpp"
@@ -31,13 +32,6 @@ struct Proc {
   int rc = -1;
   std::string out, err;
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class FitCommands : public ::testing::Test {
  protected:
@@ -60,7 +54,7 @@ class FitCommands : public ::testing::Test {
     while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
     const int st = pclose(p);
     r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.err = slurp(err);
+    r.err = soilsweep::test::read_file(err);
     return r;
   }
 
@@ -574,12 +568,12 @@ TEST_F(FitCommands, PlotWritesAPngOrSaysGnuplotIsMissing) {
   const fs::path png = dir_ / "lhs1.png";
   const Proc r = run("plot " + data("lhs1.csv") + " -o " + png.string());
   ASSERT_EQ(r.rc, 0) << r.err;
-  const std::string bytes = slurp(png);
+  const std::string bytes = soilsweep::test::read_file(png);
   ASSERT_GT(bytes.size(), 1000u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
-  const std::string dat = slurp(dir_ / "lhs1.dat");
+  const std::string dat = soilsweep::test::read_file(dir_ / "lhs1.dat");
   EXPECT_NE(dat.find("mean of 15 trials"), std::string::npos);
-  EXPECT_NE(slurp(dir_ / "lhs1.gp").find("pressure p [kPa]"), std::string::npos);
+  EXPECT_NE(soilsweep::test::read_file(dir_ / "lhs1.gp").find("pressure p [kPa]"), std::string::npos);
 
   const fs::path png2 = dir_ / "nognuplot.png";
   const Proc n = run("plot " + data("lhs1.csv") + " -o " + png2.string(), "SOILSWEEP_GNUPLOT=/nonexistent/gnuplot");
