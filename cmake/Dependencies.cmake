@@ -47,6 +47,9 @@ soilsweep_require(CLI11_FOUND "CLI11" "libcli11-dev")
 find_package(nlohmann_json 3 QUIET)
 soilsweep_require(nlohmann_json_FOUND "nlohmann-json" "nlohmann-json3-dev")
 
+find_package(NLopt QUIET CONFIG)
+soilsweep_require(NLopt_FOUND "NLopt (C++)" "libnlopt-cxx-dev")
+
 if(SOILSWEEP_BUILD_TESTS)
   find_package(GTest QUIET)
   soilsweep_require(GTest_FOUND "GoogleTest" "libgtest-dev")

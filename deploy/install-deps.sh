@@ -26,6 +26,7 @@ PACKAGES=(
   libbenchmark-dev                # Google Benchmark (bench/)
   libcli11-dev                    # CLI11
   nlohmann-json3-dev              # JSON (every --json output)
+  libnlopt-dev libnlopt-cxx-dev   # NLopt (calibrate: the surrogate's likelihood)
   gnuplot-nox                     # soilsweep plot
   python3-yaml                    # manifest checks in the tests
   systemd                         # systemd-analyze verify of deploy/systemd in the tests

@@ -17,9 +17,10 @@ add_library(soilsweep_fitting
   src/match.cpp
   src/trends.cpp
   src/paper_claims.cpp
+  src/surrogate.cpp
 )
 target_include_directories(soilsweep_fitting PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(soilsweep_fitting PUBLIC Eigen3::Eigen PRIVATE soilsweep_flags)
+target_link_libraries(soilsweep_fitting PUBLIC Eigen3::Eigen PRIVATE ${NLOPT_LIBRARIES} soilsweep_flags)
 
 # Diagnosis (issue 7, docs/diagnosis.md): effect detectors on top of the laws above.
 add_library(soilsweep_diagnose

@@ -10,6 +10,7 @@ add_executable(fitting_tests
   coverage_test.cpp
   trends_test.cpp
   diagnose_detectors_test.cpp
+  surrogate_test.cpp
 )
 target_link_libraries(fitting_tests PRIVATE soilsweep_fitting soilsweep_diagnose diagnose_synth soilsweep_flags
                       GTest::gtest_main)
