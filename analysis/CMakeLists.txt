@@ -18,6 +18,9 @@ add_library(soilsweep_analysis STATIC
   src/reproduce_reasons.cpp
   src/reproduce_report.cpp
   src/fit_report.cpp
+  src/calibrate.cpp
+  src/calibrate_inputs.cpp
+  src/calibrate_report.cpp
 )
 target_include_directories(soilsweep_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_analysis
