@@ -60,6 +60,25 @@ class Search {
     for (const auto& a : s.axes) rep_.axis_paths.push_back(a.path);
     rep_.lattice_points = s.lattice_size();
     rep_.tolerance = o.tolerance >= 0 ? o.tolerance : std::max(t.scatter, kMinTolerance);
+    for (const auto& tp : t.plates) {  // the surrogate's depths: midpoints of the target's range
+      const Curve c = make_curve(tp.z, tp.p);
+      const double lo = c.z.empty() ? 0 : c.z.front(), hi = c.z.empty() ? 0.1 : c.z.back();
+      std::vector<double> d;
+      for (int j = 0; j < kSurrogateDepths; ++j) {
+        const double zz = lo + (hi - lo) * (j + 0.5) / kSurrogateDepths;
+        d.push_back(zz);
+        double lp = c.ln_p(zz);
+        if (!std::isfinite(lp)) lp = std::log(tp.k) + tp.n * std::log(zz);
+        target_lp_.push_back(lp);
+      }
+      depths_.push_back(d);
+    }
+    fitting::SplitMix64 rng(0x5eed);  // common random numbers of the misfit distribution
+    draws_.resize(kDraws * target_lp_.size());
+    for (auto& v : draws_) {
+      const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
+      v = std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+    }
   }
 
   Result<Report> run() {
@@ -199,6 +218,12 @@ class Search {
         e.plate_misfits.push_back(m);
         e.plate_k.push_back(std::exp(lk / static_cast<double>(per_plate)));
         e.plate_n.push_back(nn / static_cast<double>(per_plate));
+        const Curve c = make_curve(z, p);
+        for (double zz : depths_[pl]) {
+          double lp = c.ln_p(zz);
+          if (!std::isfinite(lp)) lp = std::log(e.plate_k.back()) + e.plate_n.back() * std::log(zz);  // beyond the curve: its law
+          e.features.push_back(lp);
+        }
         e.plate_z.push_back(z);
         e.plate_p.push_back(p);
         ss += m * m;
@@ -250,28 +275,81 @@ class Search {
     return std::nullopt;
   }
 
-  GaussianProcess surrogate(std::vector<Eigen::VectorXd>& xs, std::vector<double>& ys) const {
+  // One GP per feature over the successfully evaluated soils; xs receives their unit coordinates.
+  struct Model {
+    std::vector<GaussianProcess> gps;
+    std::vector<Eigen::VectorXd> xs;
+    std::vector<std::vector<double>> ys;  // per feature
+  };
+  Model surrogate() const {
+    Model m;
+    const size_t nf = target_lp_.size();
+    m.ys.resize(nf);
     for (const auto& e : evals_)
       if (!e.failed) {
-        xs.push_back(unit(s_, e.point));
-        ys.push_back(e.misfit);
+        m.xs.push_back(unit(s_, e.point));
+        for (size_t f = 0; f < nf; ++f) m.ys[f].push_back(e.features[f]);
       }
-    Eigen::MatrixXd X(static_cast<Eigen::Index>(xs.size()), static_cast<Eigen::Index>(s_.axes.size()));
-    Eigen::VectorXd y(static_cast<Eigen::Index>(ys.size()));
-    for (size_t i = 0; i < xs.size(); ++i) {
-      X.row(static_cast<Eigen::Index>(i)) = xs[i].transpose();
-      y[static_cast<Eigen::Index>(i)] = ys[i];
-    }
     fitting::GpOptions go;
     go.noise_var_min = 1e-6;  // (1e-3 in ln p)^2: a nugget for the DEM's seed scatter
-    return GaussianProcess::fit(X, y, go);
+    for (size_t f = 0; f < nf; ++f) m.gps.push_back(GaussianProcess::fit(matrix(m.xs), vec(m.ys[f]), go));
+    return m;
+  }
+  static Eigen::MatrixXd matrix(const std::vector<Eigen::VectorXd>& xs) {
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(xs.size()), xs.empty() ? 0 : xs[0].size());
+    for (size_t i = 0; i < xs.size(); ++i) X.row(static_cast<Eigen::Index>(i)) = xs[i].transpose();
+    return X;
+  }
+  static Eigen::VectorXd vec(const std::vector<double>& v) {
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
+  // The misfit of features f against the target (RMS over plates and depths).
+  double misfit_of(const std::vector<double>& f) const {
+    double ss = 0;
+    for (size_t i = 0; i < f.size(); ++i) ss += (f[i] - target_lp_[i]) * (f[i] - target_lp_[i]);
+    return std::sqrt(ss / static_cast<double>(f.size()));
+  }
+  struct Predicted {
+    double mean = 0, lower = 0, ei = 0;  // plug-in misfit, its lower bound (features -2 sd), EI
+  };
+  Predicted predict(const Model& m, const Eigen::VectorXd& x, double best) const {
+    const size_t nf = m.gps.size();
+    std::vector<double> mu(nf), sd(nf);
+    double ss = 0, sl = 0;
+    for (size_t f = 0; f < nf; ++f) {
+      const auto pr = m.gps[f].predict(x);
+      mu[f] = pr.mean;
+      sd[f] = pr.sd;
+      const double r = pr.mean - target_lp_[f];
+      ss += r * r;
+      const double lo = std::max(std::abs(r) - 2 * pr.sd, 0.0);
+      sl += lo * lo;
+    }
+    Predicted p;
+    p.mean = std::sqrt(ss / static_cast<double>(nf));
+    p.lower = std::sqrt(sl / static_cast<double>(nf));
+    double ei = 0;
+    for (int d = 0; d < kDraws; ++d) {
+      double s2 = 0;
+      for (size_t f = 0; f < nf; ++f) {
+        const double r = mu[f] + sd[f] * draws_[static_cast<size_t>(d) * nf + f] - target_lp_[f];
+        s2 += r * r;
+      }
+      ei += std::max(best - std::sqrt(s2 / static_cast<double>(nf)), 0.0);
+    }
+    p.ei = ei / kDraws;
+    return p;
+  }
+  // The incumbent: the best plug-in misfit at an evaluated soil (robust to a lucky noisy run).
+  double incumbent(const Model& m) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& x : m.xs) best = std::min(best, predict(m, x, 0).mean);
+    return best;
   }
 
-  // The next `want` points by expected improvement, each added at its predicted mean before the
-  // next is chosen; eis receives each pick's expected improvement.
+  // The next `want` points by expected improvement, each added at its predicted features before
+  // the next is chosen (the kriging believer); eis receives each pick's expected improvement.
   std::vector<Point> propose(int want, std::vector<double>& eis) {
-    std::vector<Eigen::VectorXd> xs;
-    std::vector<double> ys;
     std::vector<Point> picks;
     int good = 0;
     for (const auto& e : evals_) good += e.failed ? 0 : 1;
@@ -299,16 +377,13 @@ class Search {
       }
       return picks;
     }
-    GaussianProcess gp = surrogate(xs, ys);
-    // The incumbent: the best predicted mean at an evaluated point (robust to a lucky noisy run).
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& x : xs) best = std::min(best, gp.predict(x).mean);
+    Model m = surrogate();
+    const double best = incumbent(m);
     for (int k = 0; k < want && !cand.empty(); ++k) {
       size_t bi = 0;
       double bei = -1;
       for (size_t c = 0; c < cand.size(); ++c) {
-        const auto pr = gp.predict(unit(s_, unflat(s_, cand[c])));
-        const double ei = fitting::expected_improvement(pr.mean, pr.sd, best);
+        const double ei = predict(m, unit(s_, unflat(s_, cand[c])), best).ei;
         if (ei > bei) {
           bei = ei;
           bi = c;
@@ -319,15 +394,11 @@ class Search {
       eis.push_back(bei);
       cand.erase(cand.begin() + static_cast<long>(bi));
       const Eigen::VectorXd x = unit(s_, p);
-      xs.push_back(x);
-      ys.push_back(gp.predict(x).mean);  // the kriging believer
-      Eigen::MatrixXd X(static_cast<Eigen::Index>(xs.size()), static_cast<Eigen::Index>(s_.axes.size()));
-      Eigen::VectorXd y(static_cast<Eigen::Index>(ys.size()));
-      for (size_t i = 0; i < xs.size(); ++i) {
-        X.row(static_cast<Eigen::Index>(i)) = xs[i].transpose();
-        y[static_cast<Eigen::Index>(i)] = ys[i];
+      m.xs.push_back(x);
+      for (size_t f = 0; f < m.gps.size(); ++f) {
+        m.ys[f].push_back(m.gps[f].predict(x).mean);  // the kriging believer
+        m.gps[f] = m.gps[f].condition(matrix(m.xs), vec(m.ys[f]));
       }
-      gp = gp.condition(X, y);
     }
     return picks;
   }
@@ -340,8 +411,6 @@ class Search {
       return rep_;
     }
     const Evaluation& b = evals_[static_cast<size_t>(rep_.best)];
-    std::vector<Eigen::VectorXd> xs;
-    std::vector<double> ys;
     int good = 0;
     for (const auto& e : evals_) good += e.failed ? 0 : 1;
     for (size_t a = 0; a < s_.axes.size(); ++a) {
@@ -357,19 +426,20 @@ class Search {
       rep_.region_points = rep_.lattice_points;
       return rep_;
     }
-    const GaussianProcess gp = surrogate(xs, ys);
-    rep_.noise_sd = gp.noise_sd();
-    double best_mean = std::numeric_limits<double>::infinity();
-    for (const auto& x : xs) best_mean = std::min(best_mean, gp.predict(x).mean);
-    // Consistent with the data: the surrogate cannot exclude (mean - 2 sd) that the soil is within
-    // twice the data's noise (target scatter and simulation noise together) of the best.
+    const Model m = surrogate();
+    double nv = 0;
+    for (const auto& g : m.gps) nv += g.noise_sd() * g.noise_sd();
+    rep_.noise_sd = std::sqrt(nv / static_cast<double>(m.gps.size()));
+    const double best_mean = incumbent(m);
+    // Consistent with the data: the surrogate cannot exclude (every feature moved up to 2 sd toward
+    // the target) that the soil is within twice the data's noise (target scatter and simulation
+    // noise together) of the best.
     rep_.region_threshold = best_mean + 2 * std::hypot(rep_.tolerance, rep_.noise_sd);
     std::vector<double> lo(s_.axes.size(), std::numeric_limits<double>::infinity()), hi(s_.axes.size(), -lo[0]);
     const std::size_t N = s_.lattice_size();
     for (std::size_t q = 0; q < N; ++q) {
       const Point p = unflat(s_, q);
-      const auto pr = gp.predict(unit(s_, p));
-      if (pr.mean - 2 * pr.sd > rep_.region_threshold) continue;
+      if (predict(m, unit(s_, p), 0).lower > rep_.region_threshold) continue;
       ++rep_.region_points;
       for (size_t a = 0; a < s_.axes.size(); ++a) {
         lo[a] = std::min(lo[a], s_.axes[a].values[static_cast<size_t>(p[a])]);
@@ -384,7 +454,15 @@ class Search {
       }
       const double span = s_.axes[a].hi - s_.axes[a].lo;
       v.determined = span > 0 && (v.hi - v.lo) < 0.75 * span;
-      v.length_scale = gp.hyper().length[a];
+      double mlo = std::numeric_limits<double>::infinity(), mhi = -mlo;
+      Point q = b.point;
+      for (size_t i = 0; i < s_.axes[a].values.size(); ++i) {
+        q[a] = static_cast<int>(i);
+        const double pm = predict(m, unit(s_, q), 0).mean;
+        mlo = std::min(mlo, pm);
+        mhi = std::max(mhi, pm);
+      }
+      v.sensitivity = mhi - mlo;
     }
     return rep_;
   }
@@ -397,6 +475,10 @@ class Search {
   Report rep_;
   std::vector<Evaluation> evals_;
   std::set<std::size_t> known_;
+  std::vector<std::vector<double>> depths_;  // per plate
+  std::vector<double> target_lp_;            // target ln p at the depths, plate by plate
+  static constexpr int kDraws = 64;
+  std::vector<double> draws_;                // kDraws x features standard normals
 };
 
 }  // namespace

@@ -55,7 +55,7 @@ std::string report_text(const Report& r) {
          f("%.3g", r.noise_sd) + " in ln p):\n";
     for (const auto& v : r.axes)
       o += "  " + v.path + ": " + f("%.6g", v.lo) + " .. " + f("%.6g", v.hi) + (v.determined ? "" : "  NOT DETERMINED by the data") +
-           f("  (length scale %.3g of the axis range)\n", v.length_scale);
+           f("  (misfit varies by %.3g along this axis alone)\n", v.sensitivity);
     bool any = false;
     for (const auto& v : r.axes) any = any || !v.determined;
     if (any) o += "  axes marked NOT DETERMINED: the data cannot tell their values apart (ill-posed on those axes)\n";
@@ -98,7 +98,7 @@ std::string report_json(const Report& r) {
   j["region"] = {{"threshold_misfit", num(r.region_threshold)}, {"soils", r.region_points}, {"axes", Json::array()}};
   for (const auto& v : r.axes)
     j["region"]["axes"].push_back({{"path", v.path}, {"best", num(v.best)}, {"lo", num(v.lo)}, {"hi", num(v.hi)},
-                                   {"determined", v.determined}, {"length_scale", num(v.length_scale)}});
+                                   {"determined", v.determined}, {"sensitivity_ln_p", num(v.sensitivity)}});
   j["evaluations"] = Json::array();
   for (const auto& e : r.evaluations) {
     Json ej = {{"phase", batch_name(e.batch)}, {"batch", e.batch}, {"values", Json::array()}, {"misfit", num(e.misfit)},

@@ -6,8 +6,9 @@ add_executable(analysis_tests
   diagnose_command_test.cpp
   diagnose_sizes_test.cpp
   reproduce_command_test.cpp
+  calibrate_test.cpp
 )
-target_link_libraries(analysis_tests PRIVATE soilsweep_analysis diagnose_synth soilsweep_db soilsweep_spec soilsweep_proto
+target_link_libraries(analysis_tests PRIVATE soilsweep_analysis soilsweep_fitting diagnose_synth soilsweep_db soilsweep_spec soilsweep_proto
                       soilsweep_flags GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(analysis_tests PRIVATE ${SOILSWEEP_TEST_DEFS})
 add_dependencies(analysis_tests soilsweep)

@@ -11,7 +11,11 @@
 // search: any stored results of lattice points (the catalogue), a maximin Latin hypercube, then
 // batches chosen by expected improvement on a Gaussian-process surrogate of the misfit (kriging
 // believer: each pick is added at its predicted mean before the next), each batch as large as the
-// idle workers allow; it stops when the expected improvement falls below the tolerance (the
+// idle workers allow. The surrogate is composite: one GP (fitted ARD length scales and noise) per
+// response feature, ln p at kSurrogateDepths depths of each target plate, and the misfit of a
+// candidate is computed from the predicted features (its distribution by common random draws), so
+// the surrogate keeps the structure of the L2 distance instead of fitting its cone; 
+// it stops when the expected improvement falls below the tolerance (the
 // target's own scatter in ln p) or the run budget is spent. Every point is a sweep submitted to a
 // scheduler through a BatchRuns that cli/ plugs in (a running scheduler, or the embedded one).
 #include <cstdint>
@@ -120,6 +124,7 @@ struct Options {
   std::size_t max_lattice = 2000000;
 };
 inline constexpr double kMinTolerance = 0.005;  // ln p: 0.5 % in pressure
+inline constexpr int kSurrogateDepths = 8;       // features per plate
 
 struct Evaluation {
   Point point;
@@ -128,6 +133,7 @@ struct Evaluation {
   std::vector<double> plate_misfits;
   std::vector<double> plate_k, plate_n;  // per plate: mean ln k and n of its jobs' fits (SI)
   std::vector<std::vector<double>> plate_z, plate_p;  // per plate: the replicate-mean curve (m, Pa)
+  std::vector<double> features;       // ln p at the surrogate's depths, plate by plate
   std::vector<std::string> job_keys;
   bool failed = false, reused = false;
   std::string error;
@@ -140,7 +146,8 @@ struct AxisVerdict {
   double best = 0;                    // the best soil's value
   double lo = 0, hi = 0;              // range of the lattice values consistent with the data
   bool determined = false;            // the consistent range is < 75 % of the axis
-  double length_scale = 0;            // the surrogate's, in axis-range units (long: insensitive)
+  double sensitivity = 0;             // range of the predicted misfit (ln p) along this axis alone,
+                                      // the other axes at the best soil's values
 };
 
 struct Progress {
