@@ -226,19 +226,17 @@ PointRequest point_request(const Space& s, const Target& t, const Point& p, cons
     spec::set_field(spec, s.axes[a].path, v, s.where);
     label += (label.empty() ? "" : ", ") + s.axes[a].path + "=" + v;
   }
-  // One sweep per soil: its name is the soil's hash, so every calibration that visits this point
-  // (whatever its target) submits the same sweep, and the scheduler reuses its results.
-  v1::SimSpec soil = spec;
-  soil.mutable_bevameter()->clear_diameter_m();
-  soil.mutable_numerics()->clear_seed();
-  const std::string h = spec::sha256_hex(spec::canonical_text(soil)).substr(0, 12);
-  r.sweep.set_name("calibrate-" + (s.sweep_name.empty() ? std::string("soil") : s.sweep_name) + "-" + h);
-  r.sweep.set_description("soilsweep calibrate point: " + label);
+  // One sweep per soil and plate set: its name is the hash of what it runs, so every calibration
+  // that visits this soil on these plates (whatever its target) submits the same sweep and the
+  // scheduler reuses its results; another plate set is another sweep (a sweep's name fixes its spec).
   *r.sweep.mutable_base() = spec;
   auto* ax = r.sweep.add_axes();
   ax->set_path(kDiameterPath);
   for (const auto& tp : t.plates) ax->add_values(tp.diameter_text);
   for (auto seed : s.seeds) r.sweep.add_seeds(seed);
+  const std::string h = spec::sha256_hex(spec::canonical_text(r.sweep)).substr(0, 12);
+  r.sweep.set_name((s.sweep_name.empty() ? std::string("calibrate") : s.sweep_name) + "-soil-" + h);
+  r.sweep.set_description("soilsweep calibrate soil: " + label);
   const std::vector<std::uint64_t> seeds = s.seeds.empty() ? std::vector<std::uint64_t>{spec.numerics().seed()} : s.seeds;
   for (const auto& tp : t.plates) {
     for (auto seed : seeds) {
