@@ -15,6 +15,9 @@ add_executable(soilsweep
   cmd_cancel.cpp
   cmd_sweep.cpp
   local_workers.cpp
+  embedded_service.cpp
+  calibrate_runs.cpp
+  cmd_calibrate.cpp
   cmd_query.cpp
   cmd_export.cpp
   cmd_diagnose.cpp

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "local_workers.hpp"
+#include "embedded_service.hpp"
 #include "result_format.hpp"
 #include "service_common.hpp"
 #include "soilsweep/db/jobs.hpp"
@@ -76,27 +76,11 @@ void run_sweep(SweepArgs& a) {
   const std::string name = req.submit().sweep().name();
 
   a.cfg.db_path = a.db;
-  a.cfg.worker_endpoint = "tcp://127.0.0.1:*";
-  a.cfg.client_endpoint = "tcp://127.0.0.1:*";
-  a.cfg.engine_version = dem::engine_version();
-  std::unique_ptr<scheduler::Broker> broker;
-  try {
-    broker = std::make_unique<scheduler::Broker>(a.cfg);
-  } catch (const std::exception& e) {
-    throw ExitCode{fail("--db " + a.db + ": " + e.what())};
-  }
-  std::atomic<bool> broker_stop{false};
-  std::thread broker_thread([&] { broker->run(broker_stop); });
-  auto shutdown_broker = [&] {
-    broker_stop = true;
-    broker_thread.join();
-  };
-
+  EmbeddedService svc(a.cfg);
   v1::SubmitReply sub;
   try {
-    sub = scheduler::call_scheduler(broker->client_endpoint(), req).submit();
+    sub = scheduler::call_scheduler(svc.client_endpoint(), req).submit();
   } catch (const scheduler::ClientError& e) {
-    shutdown_broker();
     throw ExitCode{fail(e.what())};
   }
   std::fprintf(stderr, "sweep '%s': %lld jobs: %lld to run, %lld reused from %s, %lld failed before; %d worker(s)\n",
@@ -104,9 +88,7 @@ void run_sweep(SweepArgs& a) {
                static_cast<long long>(sub.jobs_new() + sub.jobs_pending()), static_cast<long long>(sub.jobs_reused()),
                a.db.c_str(), static_cast<long long>(sub.jobs_failed_before()), a.workers);
 
-  std::vector<pid_t> pids;
-  for (int i = 0; i < a.workers; ++i) pids.push_back(spawn_worker(worker_options(a), broker->worker_endpoint(), i));
-  int respawns = 0;
+  svc.start_workers(worker_options(a), a.workers);
   const bool tty = isatty(STDERR_FILENO) != 0;
   long long last_done = -1;
   v1::ClientRequest sreq;
@@ -120,7 +102,7 @@ void run_sweep(SweepArgs& a) {
     }
     v1::StatusReply s;
     try {
-      s = scheduler::call_scheduler(broker->client_endpoint(), sreq).status();
+      s = scheduler::call_scheduler(svc.client_endpoint(), sreq).status();
     } catch (const scheduler::ClientError& e) {
       spdlog::warn("sweep: {}", e.what());
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -141,19 +123,7 @@ void run_sweep(SweepArgs& a) {
     }
     last_done = finished;
     if (c.state() != "active") break;
-    for (size_t i = 0; i < pids.size(); ++i) {
-      int st = 0;
-      if (pids[i] > 0 && waitpid(pids[i], &st, WNOHANG) == pids[i]) {
-        if (respawns >= 2 * a.workers) {
-          pids[i] = 0;
-          continue;
-        }
-        ++respawns;
-        spdlog::warn("sweep: worker process {} ended (status {}); starting another", pids[i], st);
-        pids[i] = spawn_worker(worker_options(a), broker->worker_endpoint(), a.workers + respawns);
-      }
-    }
-    if (std::all_of(pids.begin(), pids.end(), [](pid_t p) { return p == 0; })) {
+    if (!svc.tend()) {
       std::fprintf(stderr, "\nsweep: every worker process died; giving up (the sweep resumes when run again)\n");
       rc = 1;
       break;
@@ -161,8 +131,7 @@ void run_sweep(SweepArgs& a) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   if (tty) std::fprintf(stderr, "\n");
-  stop_workers(pids, 10.0);
-  shutdown_broker();
+  svc.stop(10.0);
   if (rc != 0) throw ExitCode{rc};
   const int s = summary(a, name, mono_s() - t0);
   if (s != 0) throw ExitCode{s};

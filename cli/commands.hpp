@@ -5,6 +5,7 @@
 namespace soilsweep::cli {
 // Registration functions; add one line per command (keep alphabetical).
 void register_backup(CLI::App& app);
+void register_calibrate(CLI::App& app);
 void register_cancel(CLI::App& app);
 void register_diagnose(CLI::App& app);
 void register_export(CLI::App& app);

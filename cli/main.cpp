@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   soilsweep::cli::register_query(app);
   soilsweep::cli::register_export(app);
   soilsweep::cli::register_diagnose(app);
+  soilsweep::cli::register_calibrate(app);
   soilsweep::cli::register_fit(app);
   soilsweep::cli::register_match(app);
   soilsweep::cli::register_plot(app);
