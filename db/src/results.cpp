@@ -59,7 +59,7 @@ std::optional<std::uint64_t> stored_result_token(Database& db, std::int64_t job_
   return static_cast<std::uint64_t>(st.i64(0));
 }
 
-std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id) {
+std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id, bool with_trace) {
   Statement st(db, "SELECT result_pb FROM results WHERE job_id = ?");
   st.bind(1, job_id);
   if (!st.step()) return std::nullopt;
@@ -67,6 +67,7 @@ std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id) {
   if (!r.ParseFromString(st.blob(0))) throw Error("stored result of job " + std::to_string(job_id) + " is corrupt");
   // The trace from the curve rows (results stored before schema 1.2 of the blob carried it twice).
   r.clear_trace();
+  if (!with_trace) return r;
   for (auto& p : curve(db, job_id)) *r.add_trace() = std::move(p);
   return r;
 }

@@ -1,7 +1,10 @@
-// The scheduler's client socket: submit, status, cancel (see broker.hpp).
+// The scheduler's client socket: submit, status, cancel, results (see broker.hpp).
+#include <google/protobuf/io/coded_stream.h>
 #include <spdlog/spdlog.h>
 #include <zmq_addon.hpp>
 
+#include "soilsweep/db/jobs.hpp"
+#include "soilsweep/db/results.hpp"
 #include "soilsweep/proto/protocol.hpp"
 #include "soilsweep/scheduler/broker.hpp"
 
@@ -63,6 +66,9 @@ void Broker::handle_client(const std::string& rid, const v1::ClientRequest& r) {
                      r.cancel().sweep_name(), out.cancelled, out.kept);
         break;
       }
+      case v1::ClientRequest::kResults:
+        *reply.mutable_results() = results(r.results());
+        break;
       default:
         throw std::runtime_error("unknown request");
     }
@@ -78,6 +84,83 @@ void Broker::handle_client(const std::string& rid, const v1::ClientRequest& r) {
   } catch (const zmq::error_t& e) {
     spdlog::warn("scheduler: reply to client failed: {}", e.what());
   }
+}
+
+namespace {
+
+// A job key as spec::job_key writes it: 64 lowercase hex digits (SHA-256).
+bool is_job_key(const std::string& k) {
+  if (k.size() != 64) return false;
+  for (const char c : k)
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  return true;
+}
+
+// A peer's string quoted in a one-line error: at most 80 characters, anything unprintable as '?'.
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (size_t i = 0; i < s.size() && i < 80; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    out += (c >= 0x20 && c < 0x7f) ? static_cast<char>(c) : '?';
+  }
+  return out + (s.size() > 80 ? "...'" : "'");
+}
+
+}  // namespace
+
+v1::ResultsReply Broker::results(const v1::ResultsRequest& r) {
+  const int n = r.job_keys_size();
+  if (n == 0) {
+    throw std::runtime_error("results request without job keys: expected 1 to " + std::to_string(kMaxResultKeys));
+  }
+  if (n > kMaxResultKeys) {
+    throw std::runtime_error("results request with " + std::to_string(n) + " job keys: expected at most " +
+                             std::to_string(kMaxResultKeys) + " per request");
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!is_job_key(r.job_keys(i))) {
+      throw std::runtime_error("results request: job key " + std::to_string(i + 1) + " " + quoted(r.job_keys(i)) +
+                               " is not a job key (expected 64 lowercase hex digits)");
+    }
+  }
+  // The encoded ClientReply: protocol_version (2 bytes), the results field (tag, length) and one
+  // length-delimited JobOutcome per key; refused before it grows past what a peer may receive.
+  using google::protobuf::io::CodedOutputStream;
+  const auto limit = static_cast<std::uint64_t>(cfg_.max_message_bytes);
+  std::uint64_t body = 0;
+  auto encoded = [&](std::uint64_t b) { return 2 + 1 + CodedOutputStream::VarintSize64(b) + b; };
+
+  v1::ResultsReply out;
+  db::ReadTransaction snapshot(db_);
+  for (int i = 0; i < n; ++i) {
+    const std::string& key = r.job_keys(i);
+    auto* o = out.add_jobs();
+    o->set_job_key(key);
+    const auto j = db::find_job(db_, key);
+    if (!j) {
+      o->set_state("unknown");
+    } else {
+      o->set_state(db::to_string(j->state));
+      o->set_spec_text(j->spec_text);
+      if (j->state == db::JobState::Failed) o->set_error(j->last_error);
+      if (j->state == db::JobState::Done) {
+        if (auto res = db::stored_result(db_, j->id, r.with_trace())) {
+          *o->mutable_result() = std::move(*res);
+        } else {
+          o->set_error("done, but no result is stored");
+        }
+      }
+    }
+    const std::uint64_t size = o->ByteSizeLong();
+    body += 1 + CodedOutputStream::VarintSize64(size) + size;
+    if (encoded(body) > limit) {
+      throw std::runtime_error("results reply for " + std::to_string(n) + " job keys" +
+                               (r.with_trace() ? " with traces" : "") + " would exceed the scheduler's " +
+                               std::to_string(limit) + "-byte message limit (the first " + std::to_string(i) +
+                               " fit): " + kResultsTooLargeHint);
+    }
+  }
+  return out;
 }
 
 v1::StatusReply Broker::status(const std::string& sweep_name) {

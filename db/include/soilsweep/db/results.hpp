@@ -19,8 +19,9 @@ void insert_result(Database& db, std::int64_t job_id, std::uint64_t lease_token,
 // Token of the attempt whose result is stored, or nullopt when the job has no result.
 std::optional<std::uint64_t> stored_result_token(Database& db, std::int64_t job_id);
 
-// As received (the trace read back from the curve rows).
-std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id);
+// As received (the trace read back from the curve rows); with_trace = false leaves the trace empty
+// and does not read the curve rows (fit, porosity and counts only).
+std::optional<v1::JobResult> stored_result(Database& db, std::int64_t job_id, bool with_trace = true);
 
 // One result joined with its job: what `query` and `export` show. SI units.
 struct ResultView {

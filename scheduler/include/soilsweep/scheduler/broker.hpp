@@ -72,6 +72,7 @@ class Broker {
   void send_worker(const std::string& rid, const v1::SchedulerMessage& m);
   void release(Worker& w, const std::string& job_key);
   v1::StatusReply status(const std::string& sweep_name);
+  v1::ResultsReply results(const v1::ResultsRequest& r);  // throws a one-line error for a bad request
   std::int64_t orphan_leases();  // leased jobs whose worker is not connected (they return to the queue)
   void write_endpoints_file();
 

@@ -19,6 +19,11 @@ inline constexpr int kDefaultLingerMs = 1000;              // finite linger on e
 // live worker re-adopts it with its first heartbeat, within a few heartbeats of reconnecting); then
 // the job is re-queued. Shorter than the lease grace: a restart usually means those workers are gone.
 inline constexpr double kDefaultResumeGraceS = 15.0;
+// A results request (protocol.proto ResultsRequest) names 1 to this many job keys; more is refused.
+inline constexpr int kMaxResultKeys = 1024;
+// The error of a results request whose reply would exceed max_message_bytes ends with this hint
+// (scheduler::fetch_results splits the keys and asks again when it sees it).
+inline constexpr const char* kResultsTooLargeHint = "ask for fewer keys";
 
 struct Config {
   std::string db_path;
