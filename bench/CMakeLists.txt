@@ -30,3 +30,10 @@ add_executable(paper_job paper_job.cpp)
 target_link_libraries(paper_job PRIVATE soilsweep_dem soilsweep_simconfig soilsweep_spec soilsweep_fitting
                       soilsweep_worker soilsweep_flags spdlog::spdlog)
 target_compile_definitions(paper_job PRIVATE SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Calibration against the full grid (docs/calibration.md "Benchmark"; bench/README.md "calibrate-replay"):
+# the stored paper-coarse grid replayed as the simulator of analysis/calibrate.hpp's search.
+add_executable(calibrate_replay calibrate_replay.cpp)
+target_link_libraries(calibrate_replay PRIVATE soilsweep_analysis soilsweep_scheduler soilsweep_flags)
+target_compile_definitions(calibrate_replay PRIVATE SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/data/shared")
