@@ -135,6 +135,9 @@ class Search {
         taken.insert(flat(s_, p));
         if (!known_.count(flat(s_, p))) design.push_back(p);
       }
+      const int per_point = std::max(rep_.jobs_per_point, 1);
+      const int left = o_.budget - (rep_.runs_new + rep_.runs_reused_own + rep_.runs_failed);
+      if (static_cast<int>(design.size()) * per_point > left) design.resize(static_cast<size_t>(std::max(left, 0) / per_point));
       auto st = evaluate(design, 1, {});
       if (st) return *st;
     }
@@ -146,10 +149,12 @@ class Search {
         break;
       }
       const int per_point = std::max(rep_.jobs_per_point, 1);
-      const int left = o_.budget - rep_.runs_new;
+      const int used = rep_.runs_new + rep_.runs_reused_own + rep_.runs_failed;
+      const int left = o_.budget - used;
       if (left < per_point) {
-        rep_.stop_reason = "run budget spent (" + std::to_string(rep_.runs_new) + " of " + std::to_string(o_.budget) +
-                           " simulations)";
+        rep_.stop_reason = "run budget spent (" + std::to_string(used) + " of " + std::to_string(o_.budget) +
+                           " simulations" + (rep_.runs_reused_own > 0 ? ", " + std::to_string(rep_.runs_reused_own) +
+                           " of them by an earlier run of this calibration" : std::string()) + ")";
         break;
       }
       int want = std::max(1, runs_.free_slots() / per_point);
@@ -162,7 +167,13 @@ class Search {
         break;
       }
       rep_.last_expected_improvement = eis.front();
-      if (eis.front() < rep_.tolerance) {
+      // The surrogate's own confidence is trusted only with enough soils behind it (a GP of a few
+      // points in d dimensions is overconfident: its fitted length scales are guesses).
+      int good = 0;
+      for (const auto& e : evals_) good += e.failed ? 0 : 1;
+      // Two batches in a row below the tolerance: one low value can be a surrogate's passing mood.
+      low_ei_ = eis.front() < rep_.tolerance ? low_ei_ + 1 : 0;
+      if (low_ei_ >= 2 && good >= std::max(n_init, 2 * d + 2)) {
         rep_.stop_reason = "expected improvement " + num(eis.front()) + " below the tolerance " + num(rep_.tolerance) +
                            (o_.tolerance >= 0 ? " (--tolerance)" : " (the target's scatter in ln p)");
         break;
@@ -195,6 +206,7 @@ class Search {
         ++rep_.runs_failed;
       } else if (o.reused) {
         ++rep_.runs_reused;
+        if (o.own) ++rep_.runs_reused_own;
       } else {
         ++rep_.runs_new;
       }
@@ -291,8 +303,13 @@ class Search {
         for (size_t f = 0; f < nf; ++f) m.ys[f].push_back(e.features[f]);
       }
     fitting::GpOptions go;
-    go.noise_var_min = 1e-6;  // (1e-3 in ln p)^2: a nugget for the DEM's seed scatter
-    for (size_t f = 0; f < nf; ++f) m.gps.push_back(GaussianProcess::fit(matrix(m.xs), vec(m.ys[f]), go));
+    // The noise floor: the simulation's seed scatter (Options::sim_noise), over the replicates'
+    // square root when soils run with several seeds; above it the scatter is fitted.
+    const double reps = static_cast<double>(std::max<size_t>(1, s_.seeds.size()));
+    go.noise_var_min = std::max(o_.sim_noise * o_.sim_noise / reps, 1e-8);
+    std::vector<Eigen::VectorXd> ys;
+    for (size_t f = 0; f < nf; ++f) ys.push_back(vec(m.ys[f]));
+    m.gps = GaussianProcess::fit_shared(matrix(m.xs), ys, go);
     return m;
   }
   static Eigen::MatrixXd matrix(const std::vector<Eigen::VectorXd>& xs) {
@@ -475,6 +492,7 @@ class Search {
   Report rep_;
   std::vector<Evaluation> evals_;
   std::set<std::size_t> known_;
+  int low_ei_ = 0;  // consecutive batches whose expected improvement was below the tolerance
   std::vector<std::vector<double>> depths_;  // per plate
   std::vector<double> target_lp_;            // target ln p at the depths, plate by plate
   static constexpr int kDraws = 64;

@@ -24,7 +24,7 @@ std::string report_text(const Report& r) {
   o += "target: " + r.target.source + " (" + r.target.kind + ", " + std::to_string(r.target.plates.size()) +
        " plate(s); scatter " + f("%.3g", r.target.scatter) + " in ln p)\n";
   o += "simulations: " + std::to_string(r.runs_new) + " run, " + std::to_string(r.runs_reused) +
-       " reused from the database, " + std::to_string(r.runs_failed) + " failed; " +
+       " reused from the database (" + std::to_string(r.runs_reused_own) + " by an earlier run of this calibration), " + std::to_string(r.runs_failed) + " failed; " +
        std::to_string(r.evaluations.size()) + " of " + std::to_string(r.lattice_points) + " lattice soils evaluated (" +
        std::to_string(r.jobs_per_point) + " job(s) each)\n";
   o += "stopped: " + r.stop_reason + "\n";
@@ -76,7 +76,7 @@ std::string report_json(const Report& r) {
     j["target"]["plates"].push_back({{"diameter_m", num(p.diameter_m)}, {"k_kN_per_m_n2", num(p.k * kKilo)}, {"n", num(p.n)},
                                      {"scatter_ln_p", num(p.scatter)}});
   j["axes"] = r.axis_paths;
-  j["simulations"] = {{"run", r.runs_new}, {"reused", r.runs_reused}, {"failed", r.runs_failed},
+  j["simulations"] = {{"run", r.runs_new}, {"reused", r.runs_reused}, {"reused_own", r.runs_reused_own}, {"failed", r.runs_failed},
                       {"jobs_per_soil", r.jobs_per_point}, {"soils_evaluated", r.evaluations.size()},
                       {"lattice_soils", r.lattice_points}};
   j["stop_reason"] = r.stop_reason;

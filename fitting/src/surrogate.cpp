@@ -65,16 +65,36 @@ double gp_log_marginal_likelihood(const Eigen::MatrixXd& X, const Eigen::VectorX
 }
 
 GaussianProcess GaussianProcess::fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const GpOptions& o) {
-  if (X.rows() < 2 || X.rows() != y.size()) throw std::invalid_argument("GaussianProcess::fit: need >= 2 points");
-  GaussianProcess g;
-  g.X_ = X;
-  g.y_ = y;
-  g.mean_ = y.mean();
-  const double var = (y.array() - g.mean_).square().sum() / static_cast<double>(y.size());
-  g.scale_ = var > 0 ? std::sqrt(var) : 1.0;
-  const Eigen::VectorXd ys = (y.array() - g.mean_) / g.scale_;
+  return fit_shared(X, {y}, o).front();
+}
+
+std::vector<GaussianProcess> GaussianProcess::fit_shared(const Eigen::MatrixXd& X, const std::vector<Eigen::VectorXd>& ys,
+                                                         const GpOptions& o) {
+  if (X.rows() < 2 || ys.empty()) throw std::invalid_argument("GaussianProcess::fit: need >= 2 points and an output");
+  std::vector<GaussianProcess> gs(ys.size());
+  std::vector<Eigen::VectorXd> std_ys;
+  double noise_min = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < ys.size(); ++k) {
+    const Eigen::VectorXd& y = ys[k];
+    if (X.rows() != y.size()) throw std::invalid_argument("GaussianProcess::fit: rows of X and y differ");
+    GaussianProcess& g = gs[k];
+    g.X_ = X;
+    g.y_ = y;
+    Eigen::VectorXd r = y;
+    if (o.linear_trend && X.rows() > X.cols() + 1) {
+      Eigen::MatrixXd A(X.rows(), X.cols() + 1);
+      A.col(0).setOnes();
+      A.rightCols(X.cols()) = X;
+      g.beta_ = A.colPivHouseholderQr().solve(y);
+      r = y - A * g.beta_;
+    }
+    g.mean_ = r.mean();
+    const double var = (r.array() - g.mean_).square().sum() / static_cast<double>(r.size());
+    g.scale_ = var > 1e-300 ? std::sqrt(var) : 1.0;
+    std_ys.push_back((r.array() - g.mean_) / g.scale_);
+    noise_min = std::min(noise_min, std::max(o.noise_var_min / (g.scale_ * g.scale_), 1e-10));
+  }
   const size_t d = static_cast<size_t>(X.cols());
-  const double noise_min = std::max(o.noise_var_min / (g.scale_ * g.scale_), 1e-10);
 
   std::vector<double> lo(d + 2), hi(d + 2);
   for (size_t i = 0; i < d; ++i) {
@@ -88,12 +108,20 @@ GaussianProcess GaussianProcess::fit(const Eigen::MatrixXd& X, const Eigen::Vect
 
   struct Data {
     const Eigen::MatrixXd* X;
-    const Eigen::VectorXd* ys;
+    const std::vector<Eigen::VectorXd>* ys;
     size_t d;
-  } data{&X, &ys, d};
+  } data{&X, &std_ys, d};
   auto objective = [](const std::vector<double>& t, std::vector<double>&, void* p) -> double {
     const auto* dd = static_cast<const Data*>(p);
-    const double v = gp_log_marginal_likelihood(*dd->X, *dd->ys, unpack(t, dd->d));
+    const GpHyper h = unpack(t, dd->d);
+    const Eigen::LLT<Eigen::MatrixXd> llt(gram(*dd->X, h));
+    if (llt.info() != Eigen::Success) return -1e300;
+    const Eigen::MatrixXd L = llt.matrixL();
+    double logdet = 0;
+    for (Eigen::Index i = 0; i < L.rows(); ++i) logdet += std::log(L(i, i));
+    const double n = static_cast<double>(dd->X->rows());
+    double v = 0;
+    for (const auto& y : *dd->ys) v += -0.5 * y.dot(llt.solve(y)) - logdet - 0.5 * n * std::log(2 * kPi);
     return std::isfinite(v) ? v : -1e300;
   };
 
@@ -119,7 +147,8 @@ GaussianProcess GaussianProcess::fit(const Eigen::MatrixXd& X, const Eigen::Vect
       try {
         opt.optimize(t, v);
       } catch (const std::exception&) {
-        v = objective(t, t, &data);  // keep where it stopped (roundoff-limited, etc.)
+        std::vector<double> unused;
+        v = objective(t, unused, &data);  // keep where it stopped (roundoff-limited, etc.)
       }
       if (v > best) {
         best = v;
@@ -127,9 +156,11 @@ GaussianProcess GaussianProcess::fit(const Eigen::MatrixXd& X, const Eigen::Vect
       }
     }
   }
-  g.hyper_ = unpack(best_t, d);
-  g.factor();
-  return g;
+  for (auto& g : gs) {
+    g.hyper_ = unpack(best_t, d);
+    g.factor();
+  }
+  return gs;
 }
 
 GaussianProcess GaussianProcess::condition(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) const {
@@ -140,9 +171,16 @@ GaussianProcess GaussianProcess::condition(const Eigen::MatrixXd& X, const Eigen
   return g;
 }
 
+double GaussianProcess::trend(const Eigen::VectorXd& x) const {
+  if (beta_.size() == 0) return 0.0;
+  return beta_[0] + beta_.tail(beta_.size() - 1).dot(x);
+}
+
 void GaussianProcess::factor() {
   GpHyper h = hyper_;
-  const Eigen::VectorXd ys = (y_.array() - mean_) / scale_;
+  Eigen::VectorXd r = y_;
+  for (Eigen::Index i = 0; i < r.size(); ++i) r[i] -= trend(X_.row(i).transpose());
+  const Eigen::VectorXd ys = (r.array() - mean_) / scale_;
   for (int attempt = 0; attempt < 8; ++attempt) {
     llt_.compute(gram(X_, h));
     if (llt_.info() == Eigen::Success) break;
@@ -162,7 +200,7 @@ GaussianProcess::Prediction GaussianProcess::predict(const Eigen::VectorXd& x) c
   Eigen::VectorXd k(n);
   for (Eigen::Index i = 0; i < n; ++i) k[i] = kernel(X_.row(i).transpose(), x);
   Prediction p;
-  p.mean = mean_ + scale_ * k.dot(alpha_);
+  p.mean = trend(x) + mean_ + scale_ * k.dot(alpha_);
   const Eigen::VectorXd v = llt_.matrixL().solve(k);
   const double var = std::max(hyper_.signal_var - v.squaredNorm(), 0.0);
   p.sd = scale_ * std::sqrt(var);

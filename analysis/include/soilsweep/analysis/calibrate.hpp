@@ -96,6 +96,9 @@ struct JobOutcome {
   std::string error;                // Failed
   v1::JobResult result;             // Done, with its trace
   bool reused = false;              // Done: stored before this calibration asked for it
+  bool own = false;                 // reused: stored by this calibration's own soil sweeps (an earlier
+                                    // run of it, or another target on the same plates): counts
+                                    // against the budget, unlike the catalogue of other sweeps
 };
 
 class BatchRuns {
@@ -115,12 +118,17 @@ class BatchRuns {
 
 // ---- the search ---------------------------------------------------------------------------------
 struct Options {
-  int budget = 30;          // simulations this calibration may run (stored ones are free)
+  int budget = 30;          // simulations the search may use: runs, failed runs, and soils stored by
+                            // its own soil sweeps (an earlier, interrupted run); other sweeps'
+                            // stored soils (the catalogue) are free
   int initial = 0;          // Latin-hypercube points (0: axes + 3)
   double tolerance = -1;    // stop when the expected improvement is below this (< 0: the target's
                             // scatter, at least kMinTolerance)
   int max_batch = 0;        // points per batch at most (0: free slots / jobs per point)
   std::uint64_t seed = 1;   // of the Latin hypercube
+  double sim_noise = 0.05;  // the smallest seed-to-seed scatter of one simulation's ln p the surrogate
+                            // assumes (its noise floor): a few soils cannot tell noise from signal,
+                            // and a surrogate that interpolates single-seed runs is overconfident
   std::size_t max_lattice = 2000000;
 };
 inline constexpr double kMinTolerance = 0.005;  // ln p: 0.5 % in pressure
@@ -163,6 +171,7 @@ struct Report {
   std::vector<Evaluation> evaluations;  // in the order they were evaluated
   int best = -1;                        // index into evaluations
   int runs_new = 0, runs_reused = 0, runs_failed = 0;
+  int runs_reused_own = 0;              // of runs_reused: stored by this calibration's soil sweeps
   int jobs_per_point = 0;
   double tolerance = 0;
   double last_expected_improvement = 0;

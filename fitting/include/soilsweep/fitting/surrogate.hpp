@@ -21,6 +21,9 @@ struct GpOptions {
   double length_min = 0.03, length_max = 20.0;
   double noise_var_min = 1e-8;  // lower bound of the noise variance, in output units squared
   int max_evals = 300;          // per start of the likelihood optimisation
+  bool linear_trend = true;     // mean b0 + b.x by least squares (needs n > d + 1 points), the GP
+                                // models what is left: with few points a smooth response is mostly
+                                // its trend, which a constant-mean GP reverts from between points
 };
 
 class GaussianProcess {
@@ -28,6 +31,11 @@ class GaussianProcess {
   GaussianProcess() = default;
   // Fits the hyperparameters to (X, y): X is n x d (rows are points in [0,1]^d), n >= 2.
   static GaussianProcess fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const GpOptions& o = {});
+  // Several outputs on the same inputs with one set of hyperparameters (each output standardised on
+  // its own), maximising the sum of their log marginal likelihoods: features of one response share
+  // their length scales and noise, so a few points estimate them from all outputs at once.
+  static std::vector<GaussianProcess> fit_shared(const Eigen::MatrixXd& X, const std::vector<Eigen::VectorXd>& ys,
+                                                 const GpOptions& o = {});
   // The same hyperparameters and standardisation, conditioned on other data (e.g. a batch's
   // fantasised observations).
   GaussianProcess condition(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) const;
@@ -50,6 +58,8 @@ class GaussianProcess {
 
   Eigen::MatrixXd X_;
   Eigen::VectorXd y_;            // as given
+  Eigen::VectorXd beta_;         // linear trend (b0, b); empty: none
+  double trend(const Eigen::VectorXd& x) const;
   double mean_ = 0, scale_ = 1;  // standardisation of y
   GpHyper hyper_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
