@@ -1,7 +1,7 @@
 # soilsweep analysis library (docs/DESIGN.md): what the soil database and measured data say —
 # the one soil loader and replicate rule, the database-side diagnosis with its extension builders
 # and gain step, and the paper reproduction; the one JSON writer of the --json outputs (json.hpp:
-# nlohmann-json and its number policy) and the fit and diagnose reports. Above fitting, db and spec; no ZeroMQ, no worker:
+# nlohmann-json and its number policy) and the fit and diagnose reports; the export-soil documents (LIGGGHTS, Chrono SCM, csv). Above fitting, db and spec; no ZeroMQ, no worker:
 # simulations are run through the RunService interface the caller plugs in.
 add_library(soilsweep_analysis STATIC
   src/json.cpp
@@ -18,6 +18,9 @@ add_library(soilsweep_analysis STATIC
   src/reproduce_reasons.cpp
   src/reproduce_report.cpp
   src/fit_report.cpp
+  src/export_soil.cpp
+  src/export_liggghts.cpp
+  src/export_chrono.cpp
 )
 target_include_directories(soilsweep_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(soilsweep_analysis

@@ -17,6 +17,7 @@ add_executable(soilsweep
   local_workers.cpp
   cmd_query.cpp
   cmd_export.cpp
+  cmd_export_soil.cpp
   cmd_diagnose.cpp
   cmd_fit.cpp
   cmd_match.cpp
@@ -34,7 +35,7 @@ target_link_libraries(soilsweep PRIVATE soilsweep_transport)
 target_link_libraries(soilsweep PRIVATE soilsweep_worker soilsweep_db)
 # fit/match/plot (fitting): laws, preprocessing, matching.
 target_link_libraries(soilsweep PRIVATE soilsweep_fitting)
-# diagnose/reproduce: the analysis library; run_services.cpp plugs the worker's job runner and the
+# diagnose/reproduce/export-soil: the analysis library; run_services.cpp plugs the worker's job runner and the
 # scheduler client into it.
 target_link_libraries(soilsweep PRIVATE soilsweep_analysis soilsweep_diagnose soilsweep_worker soilsweep_db)
 install(TARGETS soilsweep RUNTIME DESTINATION bin)

@@ -8,6 +8,7 @@ void register_backup(CLI::App& app);
 void register_cancel(CLI::App& app);
 void register_diagnose(CLI::App& app);
 void register_export(CLI::App& app);
+void register_export_soil(CLI::App& app);
 void register_fit(CLI::App& app);
 void register_health(CLI::App& app);
 void register_keygen(CLI::App& app);
@@ -30,4 +31,10 @@ void register_worker(CLI::App& app);
 // The parent's callback also runs after `sweep expand`: it must return at once when
 // `app.got_subcommand("expand")`.
 CLI::App& sweep_command(CLI::App& app);
+
+// The exit status of a command-line parse error (`cli11_code`, what CLI::App::exit returned): 2 for
+// the commands that follow the usage-error convention (export-soil), CLI11's own code for the others.
+inline int usage_exit_code(const CLI::App& app, int cli11_code) {
+  return cli11_code != 0 && app.got_subcommand("export-soil") ? 2 : cli11_code;
+}
 }  // namespace soilsweep::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   soilsweep::cli::register_cancel(app);
   soilsweep::cli::register_query(app);
   soilsweep::cli::register_export(app);
+  soilsweep::cli::register_export_soil(app);
   soilsweep::cli::register_diagnose(app);
   soilsweep::cli::register_fit(app);
   soilsweep::cli::register_match(app);
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return soilsweep::cli::usage_exit_code(app, app.exit(e));
   } catch (const soilsweep::cli::ExitCode& e) {
     return e.code;
   } catch (const std::exception& e) {
