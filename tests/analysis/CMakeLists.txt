@@ -6,6 +6,7 @@ add_executable(analysis_tests
   diagnose_command_test.cpp
   diagnose_sizes_test.cpp
   reproduce_command_test.cpp
+  export_soil_test.cpp
 )
 target_link_libraries(analysis_tests PRIVATE soilsweep_analysis diagnose_synth soilsweep_db soilsweep_spec soilsweep_proto
                       soilsweep_flags GTest::gtest_main nlohmann_json::nlohmann_json)
