@@ -27,6 +27,7 @@ PACKAGES=(
   libcli11-dev                    # CLI11
   nlohmann-json3-dev              # JSON (every --json output)
   gnuplot-nox                     # soilsweep plot
+  liggghts                        # export-soil's acceptance test (runs the exported LIGGGHTS fragment)
   python3-yaml                    # manifest checks in the tests
   systemd                         # systemd-analyze verify of deploy/systemd in the tests
 )
