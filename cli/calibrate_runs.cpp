@@ -46,9 +46,18 @@ class SchedulerRuns final : public analysis::calibrate::BatchRuns {
     std::vector<std::string> keys;
     for (const auto& j : jobs) keys.push_back(j.job_key);
     try {
+      // The calibration's own soil sweeps (an earlier run of it): their soils count against its budget.
+      std::set<std::string> sweeps;
+      v1::ClientRequest sreq;
+      sreq.mutable_status();
+      for (const auto& sw : scheduler::call_scheduler(o_.endpoint, sreq, o_.timeout_s, o_.keys).status().sweeps())
+        sweeps.insert(sw.name());
       const auto got = scheduler::fetch_results(o_.endpoint, keys, true, o_.timeout_s, o_.keys);
       std::vector<JobOutcome> out;
-      for (const auto& g : got) out.push_back(outcome(g));
+      for (size_t i = 0; i < got.size(); ++i) {
+        out.push_back(outcome(got[i]));
+        out.back().own = sweeps.count(jobs[i].sweep_name) > 0;
+      }
       return out;
     } catch (const scheduler::ClientError& e) {
       return Error{std::string("--scheduler: ") + e.what()};

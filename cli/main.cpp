@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   soilsweep::cli::register_cancel(app);
   soilsweep::cli::register_query(app);
   soilsweep::cli::register_export(app);
+  soilsweep::cli::register_export_soil(app);
   soilsweep::cli::register_diagnose(app);
   soilsweep::cli::register_calibrate(app);
   soilsweep::cli::register_fit(app);
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return soilsweep::cli::usage_exit_code(app, app.exit(e));
   } catch (const soilsweep::cli::ExitCode& e) {
     return e.code;
   } catch (const std::exception& e) {

@@ -28,6 +28,7 @@ PACKAGES=(
   nlohmann-json3-dev              # JSON (every --json output)
   libnlopt-dev libnlopt-cxx-dev   # NLopt (calibrate: the surrogate's likelihood)
   gnuplot-nox                     # soilsweep plot
+  liggghts                        # export-soil's acceptance test (runs the exported LIGGGHTS fragment)
   python3-yaml                    # manifest checks in the tests
   systemd                         # systemd-analyze verify of deploy/systemd in the tests
 )

@@ -7,6 +7,7 @@ add_executable(analysis_tests
   diagnose_sizes_test.cpp
   reproduce_command_test.cpp
   calibrate_test.cpp
+  export_soil_test.cpp
 )
 target_link_libraries(analysis_tests PRIVATE soilsweep_analysis soilsweep_fitting diagnose_synth soilsweep_db soilsweep_spec soilsweep_proto
                       soilsweep_flags GTest::gtest_main nlohmann_json::nlohmann_json)

@@ -67,6 +67,7 @@ class AnalyticRuns final : public BatchRuns {
       if (it != store_.end()) {
         o.state = JobOutcome::State::Done;
         o.result = it->second;
+        o.own = true;  // everything in this store was run by these calibrations
       }
       out.push_back(o);
     }
@@ -244,15 +245,22 @@ TEST(Calibrate, ReusesStoredResultsAndResumesAfterAnInterruption) {
   runs.interrupt_after = -1;
   auto again = calibrate(s, t, runs, o);  // the rerun: stored soils come from the catalogue
   ASSERT_TRUE(again.ok()) << again.error().message;
-  // Everything the interrupted run stored is reused, nothing runs twice, and the budget is for new
-  // simulations of this invocation.
+  // Everything the interrupted run stored is reused, nothing runs twice, and the budget holds over
+  // both invocations together (the interrupted run's soils count against it).
   EXPECT_EQ(again->runs_reused, before);
+  EXPECT_EQ(again->runs_reused_own, before);
   EXPECT_EQ(runs.computed, before + again->runs_new);
-  EXPECT_LE(again->runs_new, o.budget);
+  EXPECT_LE(runs.computed, o.budget);
   for (const auto& e : again->evaluations) EXPECT_EQ(e.batch == 0, e.reused);
   const auto& b1 = full->evaluations[static_cast<size_t>(full->best)];
   const auto& b2 = again->evaluations[static_cast<size_t>(again->best)];
   EXPECT_LE(b2.misfit, b1.misfit + 0.05);
+  // Run once more: the budget is spent by its own stored soils; nothing runs, the same answer.
+  const int total = runs.computed;
+  auto third = calibrate(s, t, runs, o);
+  ASSERT_TRUE(third.ok());
+  EXPECT_EQ(runs.computed, total);
+  EXPECT_EQ(third->evaluations[static_cast<size_t>(third->best)].values, b2.values);
 }
 
 TEST(Calibrate, IsDeterministic) {
