@@ -479,7 +479,7 @@ int main(int argc, char** argv) {
   std::string db_path = std::string(SOILSWEEP_SOURCE_DIR) + "/data/paper-coarse.db";
   std::string sweep_path = std::string(SOILSWEEP_SOURCE_DIR) + "/sweeps/paper-coarse.textproto";
   std::string cdt_path = std::string(SOILSWEEP_SHARED_DIR) + "/data/paper-cdt.csv";
-  std::string budgets_text = "10%,unlimited", only;
+  std::string budgets_text = "10%,20%", only;
   int slots = 4, grid_targets = 7, max_targets = -1;
   double noise = 0.05, tolerance = -1;
   int initial = 0;
@@ -731,8 +731,8 @@ int main(int argc, char** argv) {
         outs.push_back(o);
       }
 
-      std::printf("\n### budget %s%s, default tolerance (the target's scatter, at least %g in ln p)\n\n", btext.c_str(),
-                  pct ? " of the grid's runs" : unlimited ? "" : " runs", cal::kMinTolerance);
+      std::printf("\n### budget %s%s, default tolerance (the target's scatter in ln p; none for these targets)\n\n",
+                  btext.c_str(), pct ? " of the grid's runs" : unlimited ? "" : " runs");
       std::printf("| target | plates | grid runs | grid best misfit | calibrate runs | calibrate best misfit | reached grid best "
                   "| distance (unit axes) | rank among grid soils | stop reason |\n");
       std::printf("|---|---|---|---|---|---|---|---|---|---|\n");

@@ -144,6 +144,10 @@ void register_calibrate(CLI::App& app) {
                   "Stop when the expected improvement (ln p) is below this (default: the target's scatter, >= 0.005)");
   cmd->add_option("--max-batch", a->opt.max_batch, "Soils per batch at most (0: as many as idle workers)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", a->opt.seed, "Seed of the Latin hypercube")->default_val(a->opt.seed);
+  cmd->add_option("--sim-noise", a->opt.sim_noise,
+                  "Smallest seed-to-seed scatter of one simulation's ln p the surrogate assumes")
+      ->default_val(a->opt.sim_noise)
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", a->json, "JSON report (docs/calibration.md)");
   cmd->add_option("--plot", a->plot, "PNG of the best soil's curves against the target (gnuplot)");
   cmd->add_option("--log-level", a->log_level, "Log level of the embedded scheduler and workers")->default_val(a->log_level);

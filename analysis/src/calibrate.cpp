@@ -59,7 +59,7 @@ class Search {
     rep_.target = t;
     for (const auto& a : s.axes) rep_.axis_paths.push_back(a.path);
     rep_.lattice_points = s.lattice_size();
-    rep_.tolerance = o.tolerance >= 0 ? o.tolerance : std::max(t.scatter, kMinTolerance);
+    rep_.tolerance = o.tolerance >= 0 ? o.tolerance : t.scatter;
     for (const auto& tp : t.plates) {  // the surrogate's depths: midpoints of the target's range
       const Curve c = make_curve(tp.z, tp.p);
       const double lo = c.z.empty() ? 0 : c.z.front(), hi = c.z.empty() ? 0.1 : c.z.back();
@@ -171,9 +171,8 @@ class Search {
       // points in d dimensions is overconfident: its fitted length scales are guesses).
       int good = 0;
       for (const auto& e : evals_) good += e.failed ? 0 : 1;
-      // Two batches in a row below the tolerance: one low value can be a surrogate's passing mood.
-      low_ei_ = eis.front() < rep_.tolerance ? low_ei_ + 1 : 0;
-      if (low_ei_ >= 2 && good >= std::max(n_init, 2 * d + 2)) {
+      // A function of the stored soils alone, so that a rerun on the same data stops where this did.
+      if (rep_.tolerance > 0 && eis.front() < rep_.tolerance && good >= std::max(n_init, 2 * d + 2)) {
         rep_.stop_reason = "expected improvement " + num(eis.front()) + " below the tolerance " + num(rep_.tolerance) +
                            (o_.tolerance >= 0 ? " (--tolerance)" : " (the target's scatter in ln p)");
         break;
@@ -492,7 +491,6 @@ class Search {
   Report rep_;
   std::vector<Evaluation> evals_;
   std::set<std::size_t> known_;
-  int low_ei_ = 0;  // consecutive batches whose expected improvement was below the tolerance
   std::vector<std::vector<double>> depths_;  // per plate
   std::vector<double> target_lp_;            // target ln p at the depths, plate by plate
   static constexpr int kDraws = 64;

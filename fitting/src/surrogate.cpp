@@ -26,9 +26,10 @@ Eigen::MatrixXd gram(const Eigen::MatrixXd& X, const GpHyper& h) {
   const Eigen::Index n = X.rows();
   Eigen::MatrixXd K(n, n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    K(i, i) = h.signal_var + h.noise_var;
+    K(i, i) = h.signal_var + h.noise_var + h.linear_var * (1.0 + X.row(i).squaredNorm());
     for (Eigen::Index j = 0; j < i; ++j) {
-      const double k = h.signal_var * matern52(scaled_distance(X.row(i).transpose(), X.row(j).transpose(), h.length));
+      const double k = h.signal_var * matern52(scaled_distance(X.row(i).transpose(), X.row(j).transpose(), h.length)) +
+                       h.linear_var * (1.0 + X.row(i).dot(X.row(j)));
       K(i, j) = k;
       K(j, i) = k;
     }
@@ -36,13 +37,14 @@ Eigen::MatrixXd gram(const Eigen::MatrixXd& X, const GpHyper& h) {
   return K;
 }
 
-// theta = (log l_1 .. log l_d, log signal_var, log noise_var)
+// theta = (log l_1 .. log l_d, log signal_var, log noise_var[, log linear_var])
 GpHyper unpack(const std::vector<double>& t, size_t d) {
   GpHyper h;
   h.length.resize(d);
   for (size_t i = 0; i < d; ++i) h.length[i] = std::exp(t[i]);
   h.signal_var = std::exp(t[d]);
   h.noise_var = std::exp(t[d + 1]);
+  if (t.size() > d + 2) h.linear_var = std::exp(t[d + 2]);
   return h;
 }
 
@@ -80,14 +82,7 @@ std::vector<GaussianProcess> GaussianProcess::fit_shared(const Eigen::MatrixXd& 
     GaussianProcess& g = gs[k];
     g.X_ = X;
     g.y_ = y;
-    Eigen::VectorXd r = y;
-    if (o.linear_trend && X.rows() > X.cols() + 1) {
-      Eigen::MatrixXd A(X.rows(), X.cols() + 1);
-      A.col(0).setOnes();
-      A.rightCols(X.cols()) = X;
-      g.beta_ = A.colPivHouseholderQr().solve(y);
-      r = y - A * g.beta_;
-    }
+    const Eigen::VectorXd& r = y;
     g.mean_ = r.mean();
     const double var = (r.array() - g.mean_).square().sum() / static_cast<double>(r.size());
     g.scale_ = var > 1e-300 ? std::sqrt(var) : 1.0;
@@ -95,8 +90,9 @@ std::vector<GaussianProcess> GaussianProcess::fit_shared(const Eigen::MatrixXd& 
     noise_min = std::min(noise_min, std::max(o.noise_var_min / (g.scale_ * g.scale_), 1e-10));
   }
   const size_t d = static_cast<size_t>(X.cols());
+  const size_t np = d + 2 + (o.linear_trend ? 1 : 0);
 
-  std::vector<double> lo(d + 2), hi(d + 2);
+  std::vector<double> lo(np), hi(np);
   for (size_t i = 0; i < d; ++i) {
     lo[i] = std::log(o.length_min);
     hi[i] = std::log(o.length_max);
@@ -105,6 +101,10 @@ std::vector<GaussianProcess> GaussianProcess::fit_shared(const Eigen::MatrixXd& 
   hi[d] = std::log(20.0);
   lo[d + 1] = std::log(noise_min);
   hi[d + 1] = std::log(std::max(2.0, noise_min * 10));
+  if (o.linear_trend) {
+    lo[d + 2] = std::log(1e-4);
+    hi[d + 2] = std::log(10.0);
+  }
 
   struct Data {
     const Eigen::MatrixXd* X;
@@ -132,12 +132,13 @@ std::vector<GaussianProcess> GaussianProcess::fit_shared(const Eigen::MatrixXd& 
   std::vector<double> best_t;
   for (double l0 : starts_l) {
     for (double nz0 : starts_noise) {
-      std::vector<double> t(d + 2);
+      std::vector<double> t(np);
       for (size_t i = 0; i < d; ++i) t[i] = std::log(l0);
       t[d] = 0.0;
       t[d + 1] = std::log(std::max(nz0, noise_min * 2));
+      if (o.linear_trend) t[d + 2] = 0.0;
       for (size_t i = 0; i < t.size(); ++i) t[i] = std::clamp(t[i], lo[i], hi[i]);
-      nlopt::opt opt(nlopt::LN_BOBYQA, static_cast<unsigned>(d + 2));
+      nlopt::opt opt(nlopt::LN_BOBYQA, static_cast<unsigned>(np));
       opt.set_lower_bounds(lo);
       opt.set_upper_bounds(hi);
       opt.set_max_objective(objective, &data);
@@ -171,16 +172,9 @@ GaussianProcess GaussianProcess::condition(const Eigen::MatrixXd& X, const Eigen
   return g;
 }
 
-double GaussianProcess::trend(const Eigen::VectorXd& x) const {
-  if (beta_.size() == 0) return 0.0;
-  return beta_[0] + beta_.tail(beta_.size() - 1).dot(x);
-}
-
 void GaussianProcess::factor() {
   GpHyper h = hyper_;
-  Eigen::VectorXd r = y_;
-  for (Eigen::Index i = 0; i < r.size(); ++i) r[i] -= trend(X_.row(i).transpose());
-  const Eigen::VectorXd ys = (r.array() - mean_) / scale_;
+  const Eigen::VectorXd ys = (y_.array() - mean_) / scale_;
   for (int attempt = 0; attempt < 8; ++attempt) {
     llt_.compute(gram(X_, h));
     if (llt_.info() == Eigen::Success) break;
@@ -192,7 +186,7 @@ void GaussianProcess::factor() {
 }
 
 double GaussianProcess::kernel(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
-  return hyper_.signal_var * matern52(scaled_distance(a, b, hyper_.length));
+  return hyper_.signal_var * matern52(scaled_distance(a, b, hyper_.length)) + hyper_.linear_var * (1.0 + a.dot(b));
 }
 
 GaussianProcess::Prediction GaussianProcess::predict(const Eigen::VectorXd& x) const {
@@ -200,9 +194,9 @@ GaussianProcess::Prediction GaussianProcess::predict(const Eigen::VectorXd& x) c
   Eigen::VectorXd k(n);
   for (Eigen::Index i = 0; i < n; ++i) k[i] = kernel(X_.row(i).transpose(), x);
   Prediction p;
-  p.mean = trend(x) + mean_ + scale_ * k.dot(alpha_);
+  p.mean = mean_ + scale_ * k.dot(alpha_);
   const Eigen::VectorXd v = llt_.matrixL().solve(k);
-  const double var = std::max(hyper_.signal_var - v.squaredNorm(), 0.0);
+  const double var = std::max(hyper_.signal_var + hyper_.linear_var * (1.0 + x.squaredNorm()) - v.squaredNorm(), 0.0);
   p.sd = scale_ * std::sqrt(var);
   return p;
 }

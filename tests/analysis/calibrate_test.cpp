@@ -163,6 +163,7 @@ TEST(Calibrate, FindsThePlantedSoilInAFractionOfTheLattice) {
   AnalyticRuns runs(resp);
   Options o;
   o.budget = 60;  // 30 soils x 2 plates: 3.7 % of the 1638 lattice jobs
+  o.sim_noise = 1e-3;  // the analytic "simulator" has no seed scatter
   auto r = calibrate(s, t, runs, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_GE(r->best, 0);
@@ -186,6 +187,7 @@ TEST(Calibrate, NamesTheAxisTheDataDoNotDetermine) {
   AnalyticRuns runs(resp);
   Options o;
   o.budget = 60;
+  o.sim_noise = 1e-3;  // the analytic "simulator" has no seed scatter
   auto r = calibrate(s, t, runs, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->axes.size(), 3u);

@@ -123,7 +123,7 @@ struct Options {
                             // stored soils (the catalogue) are free
   int initial = 0;          // Latin-hypercube points (0: axes + 3)
   double tolerance = -1;    // stop when the expected improvement is below this (< 0: the target's
-                            // scatter, at least kMinTolerance)
+                            // scatter; a law has none: only the budget stops it; 0: never)
   int max_batch = 0;        // points per batch at most (0: free slots / jobs per point)
   std::uint64_t seed = 1;   // of the Latin hypercube
   double sim_noise = 0.05;  // the smallest seed-to-seed scatter of one simulation's ln p the surrogate
@@ -131,7 +131,6 @@ struct Options {
                             // and a surrogate that interpolates single-seed runs is overconfident
   std::size_t max_lattice = 2000000;
 };
-inline constexpr double kMinTolerance = 0.005;  // ln p: 0.5 % in pressure
 inline constexpr int kSurrogateDepths = 8;       // features per plate
 
 struct Evaluation {

@@ -15,15 +15,17 @@ struct GpHyper {
   std::vector<double> length;  // per input dimension, in unit-cube units
   double signal_var = 1;       // of the standardised output
   double noise_var = 1e-4;     // of the standardised output
+  double linear_var = 0;       // prior variance of a linear trend: + linear_var (1 + a.b) in the kernel
 };
 
 struct GpOptions {
   double length_min = 0.03, length_max = 20.0;
   double noise_var_min = 1e-8;  // lower bound of the noise variance, in output units squared
   int max_evals = 300;          // per start of the likelihood optimisation
-  bool linear_trend = true;     // mean b0 + b.x by least squares (needs n > d + 1 points), the GP
-                                // models what is left: with few points a smooth response is mostly
-                                // its trend, which a constant-mean GP reverts from between points
+  bool linear_trend = true;     // a linear kernel term (Bayesian linear trend, its variance fitted
+                                // with the rest): with few points a smooth response is mostly its
+                                // trend, which a constant-mean GP reverts from between points; the
+                                // trend's own uncertainty stays in the predicted sd
 };
 
 class GaussianProcess {
@@ -58,8 +60,6 @@ class GaussianProcess {
 
   Eigen::MatrixXd X_;
   Eigen::VectorXd y_;            // as given
-  Eigen::VectorXd beta_;         // linear trend (b0, b); empty: none
-  double trend(const Eigen::VectorXd& x) const;
   double mean_ = 0, scale_ = 1;  // standardisation of y
   GpHyper hyper_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
