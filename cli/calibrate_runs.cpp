@@ -50,8 +50,8 @@ class SchedulerRuns final : public analysis::calibrate::BatchRuns {
       std::set<std::string> sweeps;
       v1::ClientRequest sreq;
       sreq.mutable_status();
-      for (const auto& sw : scheduler::call_scheduler(o_.endpoint, sreq, o_.timeout_s, o_.keys).status().sweeps())
-        sweeps.insert(sw.name());
+      const v1::ClientReply status = scheduler::call_scheduler(o_.endpoint, sreq, o_.timeout_s, o_.keys);
+      for (const auto& sw : status.status().sweeps()) sweeps.insert(sw.name());
       const auto got = scheduler::fetch_results(o_.endpoint, keys, true, o_.timeout_s, o_.keys);
       std::vector<JobOutcome> out;
       for (size_t i = 0; i < got.size(); ++i) {
