@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "appendf.hpp"
+
 namespace soilsweep::analysis::exportfmt {
 
 // The shortest %g text (at least 6 significant digits) that reads back as `v` ("nan"/"inf" as C prints them).
@@ -31,24 +33,7 @@ inline std::string num12(double v) {
   return s;
 }
 
-// printf onto a string.
-[[gnu::format(printf, 2, 3)]] inline void appendf(std::string& s, const char* fmt, ...) {
-  char b[1024];
-  va_list ap;
-  va_start(ap, fmt);
-  const int n = std::vsnprintf(b, sizeof b, fmt, ap);
-  va_end(ap);
-  if (n < static_cast<int>(sizeof b)) {
-    s += b;
-    return;
-  }
-  std::string big(static_cast<size_t>(n) + 1, '\0');
-  va_start(ap, fmt);
-  std::vsnprintf(big.data(), big.size(), fmt, ap);
-  va_end(ap);
-  big.pop_back();
-  s += big;
-}
+using analysis::appendf;  // appendf.hpp
 
 // The value of a spec field that the engine reads with a default for 0 (worker/sim_config.cpp).
 inline double or_default(double v, double d) { return v != 0 ? v : d; }

@@ -6,6 +6,7 @@
 #include <cstdarg>
 #include <cstdio>
 
+#include "appendf.hpp"
 #include "soilsweep/fitting/bekker.hpp"
 #include "soilsweep/fitting/offset.hpp"
 #include "soilsweep/fitting/reece.hpp"
@@ -23,24 +24,6 @@ constexpr double kKilo = 1e-3;  // N -> kN, Pa -> kPa
 Json num(double v) { return json_number(v, kFitDigits); }
 Json pair(double a, double b) { return json_numbers({a, b}, kFitDigits); }
 
-// printf onto a string.
-[[gnu::format(printf, 2, 3)]] void appendf(std::string& s, const char* fmt, ...) {
-  char b[1024];
-  va_list ap;
-  va_start(ap, fmt);
-  const int n = std::vsnprintf(b, sizeof b, fmt, ap);
-  va_end(ap);
-  if (n < static_cast<int>(sizeof b)) {
-    s += b;
-    return;
-  }
-  std::string big(static_cast<size_t>(n) + 1, '\0');
-  va_start(ap, fmt);
-  std::vsnprintf(big.data(), big.size(), fmt, ap);
-  va_end(ap);
-  big.pop_back();
-  s += big;
-}
 
 // Cluster ids for a plate's pooled points when it has enough trials (see preprocess.hpp).
 std::vector<int> clusters_of(const PlateData& p) {
