@@ -37,7 +37,7 @@ class SchedulerRuns final : public analysis::calibrate::BatchRuns {
       for (const auto& sw : s.sweeps())
         if (sw.state() == "active") queued += sw.queued();
       return static_cast<int>(std::max<long long>(1, free - queued));
-    } catch (const scheduler::ClientError&) {
+    } catch (const std::exception&) {  // ClientError, or ZeroMQ interrupted by a signal
       return 1;  // the next request reports the error
     }
   }
@@ -60,7 +60,9 @@ class SchedulerRuns final : public analysis::calibrate::BatchRuns {
       }
       return out;
     } catch (const scheduler::ClientError& e) {
-      return Error{std::string("--scheduler: ") + e.what()};
+      return failure(e);
+    } catch (const std::exception& e) {  // e.g. ZeroMQ's EINTR when Ctrl-C lands in a receive
+      return failure(e);
     }
   }
 
@@ -87,10 +89,7 @@ class SchedulerRuns final : public analysis::calibrate::BatchRuns {
       v1::ClientRequest sreq;
       sreq.mutable_status();
       for (;;) {
-        if (o_.interrupted && o_.interrupted())
-          return Error{"calibrate: interrupted; the submitted soils stay in the database (or run on) and a rerun "
-                       "resumes from them",
-                       130};
+        if (o_.interrupted && o_.interrupted()) return interrupted_error();
         if (o_.tend && !o_.tend()) return Error{"calibrate: every local worker process died; a rerun resumes"};
         const v1::StatusReply s = scheduler::call_scheduler(o_.endpoint, sreq, o_.timeout_s, o_.keys).status();
         long long done = 0, total = 0;
@@ -118,11 +117,22 @@ class SchedulerRuns final : public analysis::calibrate::BatchRuns {
       }
       return out;
     } catch (const scheduler::ClientError& e) {
-      return Error{std::string("--scheduler: ") + e.what()};
+      return failure(e);
+    } catch (const std::exception& e) {  // e.g. ZeroMQ's EINTR when Ctrl-C lands in a receive
+      return failure(e);
     }
   }
 
  private:
+  Error failure(const std::exception& e) const {
+    if (o_.interrupted && o_.interrupted()) return interrupted_error();
+    return Error{std::string("--scheduler: ") + e.what()};
+  }
+  static Error interrupted_error() {
+    return Error{"calibrate: interrupted; the submitted soils stay in the database (or run on) and a rerun resumes "
+                 "from them",
+                 130};
+  }
   static JobOutcome outcome(const v1::JobOutcome& g) {
     JobOutcome o;
     if (g.state() == "done") {
