@@ -49,7 +49,9 @@ std::string report_text(const Report& r) {
     o.append(k, 0, 12);
   }
   o += "\n";
-  if (!r.axes.empty()) {
+  if (!r.axes.empty() && r.region_threshold <= 0) {
+    o += "consistent with the data: not estimated (no surrogate); every axis NOT DETERMINED so far\n";
+  } else if (!r.axes.empty()) {
     o += "consistent with the data (surrogate: misfit possibly below " + f("%.4f", r.region_threshold) + "; " +
          std::to_string(r.region_points) + " of " + std::to_string(r.lattice_points) + " lattice soils; noise " +
          f("%.3g", r.noise_sd) + " in ln p):\n";
