@@ -21,6 +21,7 @@ add_library(soilsweep_analysis STATIC
   src/calibrate.cpp
   src/calibrate_inputs.cpp
   src/calibrate_report.cpp
+  src/calibrate_surrogate.cpp
   src/export_soil.cpp
   src/export_liggghts.cpp
   src/export_chrono.cpp

@@ -13,7 +13,6 @@
 namespace soilsweep::analysis::calibrate {
 namespace {
 
-using fitting::GaussianProcess;
 
 // Mixed-radix index of a point (last axis fastest) and back.
 std::size_t flat(const Space& s, const Point& p) {
@@ -55,30 +54,11 @@ class Search {
  public:
   Search(const Space& s, const Target& t, BatchRuns& runs, const Options& o,
          const std::function<void(const Progress&)>& progress)
-      : s_(s), t_(t), runs_(runs), o_(o), progress_(progress) {
+      : s_(s), t_(t), runs_(runs), o_(o), progress_(progress), sur_(s, t, o) {
     rep_.target = t;
     for (const auto& a : s.axes) rep_.axis_paths.push_back(a.path);
     rep_.lattice_points = s.lattice_size();
     rep_.tolerance = o.tolerance >= 0 ? o.tolerance : t.scatter;
-    for (const auto& tp : t.plates) {  // the surrogate's depths: midpoints of the target's range
-      const Curve c = make_curve(tp.z, tp.p);
-      const double lo = c.z.empty() ? 0 : c.z.front(), hi = c.z.empty() ? 0.1 : c.z.back();
-      std::vector<double> d;
-      for (int j = 0; j < kSurrogateDepths; ++j) {
-        const double zz = lo + (hi - lo) * (j + 0.5) / kSurrogateDepths;
-        d.push_back(zz);
-        double lp = c.ln_p(zz);
-        if (!std::isfinite(lp)) lp = std::log(tp.k) + tp.n * std::log(zz);
-        target_lp_.push_back(lp);
-      }
-      depths_.push_back(d);
-    }
-    fitting::SplitMix64 rng(0x5eed);  // common random numbers of the misfit distribution
-    draws_.resize(kDraws * target_lp_.size());
-    for (auto& v : draws_) {
-      const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
-      v = std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2);
-    }
   }
 
   Result<Report> run() {
@@ -229,17 +209,12 @@ class Search {
         e.plate_misfits.push_back(m);
         e.plate_k.push_back(std::exp(lk / static_cast<double>(per_plate)));
         e.plate_n.push_back(nn / static_cast<double>(per_plate));
-        const Curve c = make_curve(z, p);
-        for (double zz : depths_[pl]) {
-          double lp = c.ln_p(zz);
-          if (!std::isfinite(lp)) lp = std::log(e.plate_k.back()) + e.plate_n.back() * std::log(zz);  // beyond the curve: its law
-          e.features.push_back(lp);
-        }
         e.plate_z.push_back(z);
         e.plate_p.push_back(p);
         ss += m * m;
       }
       e.misfit = std::sqrt(ss / static_cast<double>(t_.plates.size()));
+      e.features = sur_.features(e.plate_z, e.plate_p, e.plate_k, e.plate_n);
       if (!std::isfinite(e.misfit)) {
         e.failed = true;
         e.error = "the simulated curve shares no depth range with the target";
@@ -286,83 +261,6 @@ class Search {
     return std::nullopt;
   }
 
-  // One GP per feature over the successfully evaluated soils; xs receives their unit coordinates.
-  struct Model {
-    std::vector<GaussianProcess> gps;
-    std::vector<Eigen::VectorXd> xs;
-    std::vector<std::vector<double>> ys;  // per feature
-  };
-  Model surrogate() const {
-    Model m;
-    const size_t nf = target_lp_.size();
-    m.ys.resize(nf);
-    for (const auto& e : evals_)
-      if (!e.failed) {
-        m.xs.push_back(unit(s_, e.point));
-        for (size_t f = 0; f < nf; ++f) m.ys[f].push_back(e.features[f]);
-      }
-    fitting::GpOptions go;
-    // The noise floor: the simulation's seed scatter (Options::sim_noise), over the replicates'
-    // square root when soils run with several seeds; above it the scatter is fitted.
-    const double reps = static_cast<double>(std::max<size_t>(1, s_.seeds.size()));
-    go.noise_var_min = std::max(o_.sim_noise * o_.sim_noise / reps, 1e-8);
-    std::vector<Eigen::VectorXd> ys;
-    for (size_t f = 0; f < nf; ++f) ys.push_back(vec(m.ys[f]));
-    m.gps = GaussianProcess::fit_shared(matrix(m.xs), ys, go);
-    return m;
-  }
-  static Eigen::MatrixXd matrix(const std::vector<Eigen::VectorXd>& xs) {
-    Eigen::MatrixXd X(static_cast<Eigen::Index>(xs.size()), xs.empty() ? 0 : xs[0].size());
-    for (size_t i = 0; i < xs.size(); ++i) X.row(static_cast<Eigen::Index>(i)) = xs[i].transpose();
-    return X;
-  }
-  static Eigen::VectorXd vec(const std::vector<double>& v) {
-    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-  }
-  // The misfit of features f against the target (RMS over plates and depths).
-  double misfit_of(const std::vector<double>& f) const {
-    double ss = 0;
-    for (size_t i = 0; i < f.size(); ++i) ss += (f[i] - target_lp_[i]) * (f[i] - target_lp_[i]);
-    return std::sqrt(ss / static_cast<double>(f.size()));
-  }
-  struct Predicted {
-    double mean = 0, lower = 0, ei = 0;  // plug-in misfit, its lower bound (features -2 sd), EI
-  };
-  Predicted predict(const Model& m, const Eigen::VectorXd& x, double best) const {
-    const size_t nf = m.gps.size();
-    std::vector<double> mu(nf), sd(nf);
-    double ss = 0, sl = 0;
-    for (size_t f = 0; f < nf; ++f) {
-      const auto pr = m.gps[f].predict(x);
-      mu[f] = pr.mean;
-      sd[f] = pr.sd;
-      const double r = pr.mean - target_lp_[f];
-      ss += r * r;
-      const double lo = std::max(std::abs(r) - 2 * pr.sd, 0.0);
-      sl += lo * lo;
-    }
-    Predicted p;
-    p.mean = std::sqrt(ss / static_cast<double>(nf));
-    p.lower = std::sqrt(sl / static_cast<double>(nf));
-    double ei = 0;
-    for (int d = 0; d < kDraws; ++d) {
-      double s2 = 0;
-      for (size_t f = 0; f < nf; ++f) {
-        const double r = mu[f] + sd[f] * draws_[static_cast<size_t>(d) * nf + f] - target_lp_[f];
-        s2 += r * r;
-      }
-      ei += std::max(best - std::sqrt(s2 / static_cast<double>(nf)), 0.0);
-    }
-    p.ei = ei / kDraws;
-    return p;
-  }
-  // The incumbent: the best plug-in misfit at an evaluated soil (robust to a lucky noisy run).
-  double incumbent(const Model& m) const {
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& x : m.xs) best = std::min(best, predict(m, x, 0).mean);
-    return best;
-  }
-
   // The next `want` points by expected improvement, each added at its predicted features before
   // the next is chosen (the kriging believer); eis receives each pick's expected improvement.
   std::vector<Point> propose(int want, std::vector<double>& eis) {
@@ -393,13 +291,13 @@ class Search {
       }
       return picks;
     }
-    Model m = surrogate();
-    const double best = incumbent(m);
+    sur_.fit(evals_);
+    const double best = sur_.incumbent();
     for (int k = 0; k < want && !cand.empty(); ++k) {
       size_t bi = 0;
       double bei = -1;
       for (size_t c = 0; c < cand.size(); ++c) {
-        const double ei = predict(m, unit(s_, unflat(s_, cand[c])), best).ei;
+        const double ei = sur_.predict(unflat(s_, cand[c]), best).ei;
         if (ei > bei) {
           bei = ei;
           bi = c;
@@ -409,12 +307,7 @@ class Search {
       picks.push_back(p);
       eis.push_back(bei);
       cand.erase(cand.begin() + static_cast<long>(bi));
-      const Eigen::VectorXd x = unit(s_, p);
-      m.xs.push_back(x);
-      for (size_t f = 0; f < m.gps.size(); ++f) {
-        m.ys[f].push_back(m.gps[f].predict(x).mean);  // the kriging believer
-        m.gps[f] = m.gps[f].condition(matrix(m.xs), vec(m.ys[f]));
-      }
+      sur_.believe(p);
     }
     return picks;
   }
@@ -442,11 +335,9 @@ class Search {
       rep_.region_points = rep_.lattice_points;
       return rep_;
     }
-    const Model m = surrogate();
-    double nv = 0;
-    for (const auto& g : m.gps) nv += g.noise_sd() * g.noise_sd();
-    rep_.noise_sd = std::sqrt(nv / static_cast<double>(m.gps.size()));
-    const double best_mean = incumbent(m);
+    sur_.fit(evals_);
+    rep_.noise_sd = sur_.noise_sd();
+    const double best_mean = sur_.incumbent();
     // Consistent with the data: the surrogate cannot exclude (every feature moved up to 2 sd toward
     // the target) that the soil is within twice the data's noise (target scatter and simulation
     // noise together) of the best.
@@ -455,7 +346,7 @@ class Search {
     const std::size_t N = s_.lattice_size();
     for (std::size_t q = 0; q < N; ++q) {
       const Point p = unflat(s_, q);
-      if (predict(m, unit(s_, p), 0).lower > rep_.region_threshold) continue;
+      if (sur_.predict(p, 0).lower > rep_.region_threshold) continue;
       ++rep_.region_points;
       for (size_t a = 0; a < s_.axes.size(); ++a) {
         lo[a] = std::min(lo[a], s_.axes[a].values[static_cast<size_t>(p[a])]);
@@ -474,7 +365,7 @@ class Search {
       Point q = b.point;
       for (size_t i = 0; i < s_.axes[a].values.size(); ++i) {
         q[a] = static_cast<int>(i);
-        const double pm = predict(m, unit(s_, q), 0).mean;
+        const double pm = sur_.predict(q, 0).mean;
         mlo = std::min(mlo, pm);
         mhi = std::max(mhi, pm);
       }
@@ -491,10 +382,7 @@ class Search {
   Report rep_;
   std::vector<Evaluation> evals_;
   std::set<std::size_t> known_;
-  std::vector<std::vector<double>> depths_;  // per plate
-  std::vector<double> target_lp_;            // target ln p at the depths, plate by plate
-  static constexpr int kDraws = 64;
-  std::vector<double> draws_;                // kDraws x features standard normals
+  Surrogate sur_;
 };
 
 }  // namespace

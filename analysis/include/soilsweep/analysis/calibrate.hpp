@@ -25,6 +25,7 @@
 
 #include "soilsweep/analysis/result.hpp"
 #include "soilsweep/analysis/run_service.hpp"
+#include "soilsweep/fitting/surrogate.hpp"
 #include "soilsweep/proto/soilsweep.pb.h"
 
 namespace soilsweep::analysis::calibrate {
@@ -184,6 +185,44 @@ struct Report {
 
 Result<Report> calibrate(const Space& s, const Target& t, BatchRuns& runs, const Options& o,
                          const std::function<void(const Progress&)>& progress = {});
+
+// ---- the surrogate ------------------------------------------------------------------------------
+// The search's composite surrogate, public so that a tool can ask it what the search believed (the
+// benchmark's diagnosis, bench/calibrate_replay.cpp): one GP per feature (ln p at kSurrogateDepths
+// depths of each target plate) with shared hyperparameters, the misfit of a soil from its predicted
+// features, and its expected improvement by common random draws.
+class Surrogate {
+ public:
+  Surrogate(const Space& s, const Target& t, const Options& o);
+  // The features of a soil from its per-plate replicate-mean curves (z m, p Pa) and laws (k SI, n):
+  // ln p at the depths, the law beyond the curve.
+  std::vector<double> features(const std::vector<std::vector<double>>& z, const std::vector<std::vector<double>>& p,
+                               const std::vector<double>& k, const std::vector<double>& n) const;
+  // Fits the GPs to the successful evaluations; false (and unusable) with fewer than 3.
+  bool fit(const std::vector<Evaluation>& evals);
+  struct Prediction {
+    double mean = 0, lower = 0, ei = 0;  // plug-in misfit, its bound with features 2 sd nearer, EI below `best`
+    std::vector<double> feature_mean, feature_sd;
+  };
+  Prediction predict(const Point& p, double best) const;
+  double incumbent() const;  // the best plug-in misfit at a fitted soil
+  void believe(const Point& p);  // adds the soil at its predicted features (the kriging believer)
+  double noise_sd() const;       // RMS over the features of the fitted observation noise, ln p
+  const std::vector<double>& target_features() const { return target_lp_; }
+  const std::vector<fitting::GaussianProcess>& gps() const { return gps_; }
+
+ private:
+  Eigen::VectorXd unit(const Point& p) const;
+  const Space* s_;
+  double noise_floor_var_ = 0;
+  std::vector<std::vector<double>> depths_;  // per plate
+  std::vector<double> target_lp_;            // target ln p at the depths, plate by plate
+  static constexpr int kDraws = 64;
+  std::vector<double> draws_;                // kDraws x features standard normals
+  std::vector<Eigen::VectorXd> xs_;
+  std::vector<std::vector<double>> ys_;      // per feature
+  std::vector<fitting::GaussianProcess> gps_;
+};
 
 // ---- reports ------------------------------------------------------------------------------------
 // The terminal report: the best soil, the curve against the target per plate, the consistent region
