@@ -39,7 +39,7 @@ namespace cal = soilsweep::analysis::calibrate;
 namespace {
 
 constexpr double kMatch = 1e-9;  // axis values equal within this
-bool g_dump = false;             // --dump: the search's steps and the replica surrogate's hyperparameters
+bool g_dump = false;             // --dump: the search's steps and the library surrogate's hyperparameters
 
 bool same(double a, double b) { return std::abs(a - b) <= kMatch; }
 
@@ -194,49 +194,26 @@ Grid evaluate_grid(const cal::Space& s, const cal::Target& t, const ReplayRuns& 
 }
 
 // ---- diagnosis: the search's surrogate at the grid's best soil -----------------------------------
-// A replica of calibrate.cpp's composite surrogate (its depths, features, GP options, incumbent and
-// expected improvement by the same common random draws), fitted to the evaluations of a finished
-// search: what the search believed, when it stopped, about the soil it did not find.
-struct Features {
-  std::vector<std::vector<double>> depths;  // per plate
-  std::vector<double> target_lp;
-};
-Features target_features(const cal::Target& t) {
-  Features f;
-  for (const auto& tp : t.plates) {
-    const analysis::Curve c = analysis::make_curve(tp.z, tp.p);
-    const double lo = c.z.empty() ? 0 : c.z.front(), hi = c.z.empty() ? 0.1 : c.z.back();
-    std::vector<double> d;
-    for (int j = 0; j < cal::kSurrogateDepths; ++j) {
-      const double zz = lo + (hi - lo) * (j + 0.5) / cal::kSurrogateDepths;
-      d.push_back(zz);
-      double lp = c.ln_p(zz);
-      if (!std::isfinite(lp)) lp = std::log(tp.k) + tp.n * std::log(zz);
-      f.target_lp.push_back(lp);
-    }
-    f.depths.push_back(d);
-  }
-  return f;
-}
-// The features of a soil as the search records them (one seed per plate here); empty if a plate is missing.
-std::vector<double> soil_features(const cal::Space& s, const cal::Target& t, const Features& tf, const ReplayRuns& replay,
-                                  const cal::Point& p) {
+// The library's own surrogate (calibrate::Surrogate), fitted to the evaluations of a finished search
+// with its options: what the search believed, when it stopped, about the soil it did not find.
+// The true features of a soil (one seed per plate here); empty if a plate is missing.
+std::vector<double> soil_features(const cal::Space& s, const cal::Target& t, const cal::Surrogate& sur,
+                                  const ReplayRuns& replay, const cal::Point& p) {
   const cal::PointRequest pr = cal::point_request(s, t, p, replay.engine_version());
-  std::vector<double> out;
+  std::vector<std::vector<double>> zs, ps;
+  std::vector<double> ks, ns;
   for (size_t pl = 0; pl < t.plates.size(); ++pl) {
     const cal::JobOutcome o = replay.answer(pr.jobs[pl].spec);
     if (o.state != cal::JobOutcome::State::Done) return {};
-    std::vector<double> z, pp;
+    zs.emplace_back();
+    ps.emplace_back();
     analysis::replicate_mean({analysis::sinkages({o.result.trace().begin(), o.result.trace().end()})},
-                             {analysis::pressures({o.result.trace().begin(), o.result.trace().end()})}, z, pp);
-    const analysis::Curve c = analysis::make_curve(z, pp);
-    for (double zz : tf.depths[pl]) {
-      double lp = c.ln_p(zz);
-      if (!std::isfinite(lp)) lp = std::log(std::max(o.result.fit().k_si(), 1e-300)) + o.result.fit().n() * std::log(zz);
-      out.push_back(lp);
-    }
+                             {analysis::pressures({o.result.trace().begin(), o.result.trace().end()})}, zs.back(),
+                             ps.back());
+    ks.push_back(std::max(o.result.fit().k_si(), 1e-300));
+    ns.push_back(o.result.fit().n());
   }
-  return out;
+  return sur.features(zs, ps, ks, ns);
 }
 struct SurrogateAt {
   bool ok = false;
@@ -244,77 +221,22 @@ struct SurrogateAt {
   double incumbent = NAN, max_ei = NAN;                   // the search's incumbent; the largest EI of any unevaluated soil
   bool in_region = false;                                 // lower <= the report's region threshold
 };
-SurrogateAt surrogate_at(const cal::Space& s, const cal::Target& t, const ReplayRuns& replay, const cal::Report& r,
-                         const cal::Point& at) {
+SurrogateAt surrogate_at(const cal::Space& s, const cal::Target& t, const cal::Options& opt, const ReplayRuns& replay,
+                         const cal::Report& r, const cal::Point& at) {
   SurrogateAt out;
-  const Features tf = target_features(t);
-  const size_t nf = tf.target_lp.size();
-  std::vector<cal::Point> pts;
-  std::vector<std::vector<double>> ys(nf);
-  for (const auto& e : r.evaluations)
-    if (!e.failed && e.features.size() == nf) {
-      pts.push_back(e.point);
-      for (size_t f = 0; f < nf; ++f) ys[f].push_back(e.features[f]);
-    }
-  if (pts.size() < 3) return out;
-  auto unit = [&](const cal::Point& p) {
-    Eigen::VectorXd x(static_cast<Eigen::Index>(s.axes.size()));
-    for (size_t a = 0; a < s.axes.size(); ++a) x[static_cast<Eigen::Index>(a)] = s.axes[a].unit(static_cast<size_t>(p[a]));
-    return x;
-  };
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(pts.size()), static_cast<Eigen::Index>(s.axes.size()));
-  for (size_t i = 0; i < pts.size(); ++i) X.row(static_cast<Eigen::Index>(i)) = unit(pts[i]).transpose();
-  fitting::GpOptions go;
-  go.noise_var_min = 1e-6;  // as calibrate.cpp
-  std::vector<fitting::GaussianProcess> gps;
-  for (size_t f = 0; f < nf; ++f)
-    gps.push_back(fitting::GaussianProcess::fit(X, Eigen::Map<const Eigen::VectorXd>(ys[f].data(), static_cast<Eigen::Index>(ys[f].size())), go));
+  cal::Surrogate sur(s, t, opt);
+  if (!sur.fit(r.evaluations)) return out;
+  const size_t nf = sur.target_features().size();
   if (g_dump)
-    for (size_t f = 0; f < nf; ++f) {
+    for (size_t f = 0; f < sur.gps().size(); ++f) {
       std::fprintf(stderr, "  feature %2zu: length", f);
-      for (double l : gps[f].hyper().length) std::fprintf(stderr, " %.3g", l);
-      std::fprintf(stderr, "  signal var %.3g  noise sd %.3g\n", gps[f].hyper().signal_var, gps[f].noise_sd());
+      for (double l : sur.gps()[f].hyper().length) std::fprintf(stderr, " %.3g", l);
+      std::fprintf(stderr, "  signal var %.3g  linear var %.3g  noise sd %.3g\n", sur.gps()[f].hyper().signal_var,
+                   sur.gps()[f].hyper().linear_var, sur.gps()[f].noise_sd());
     }
-  constexpr int kDraws = 64;
-  std::vector<double> draws(kDraws * nf);
-  fitting::SplitMix64 rng(0x5eed);
-  for (auto& v : draws) {
-    const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
-    v = std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2);
-  }
-  struct Pred {
-    double mean, lower, ei;
-    std::vector<double> mu, sd;
-  };
-  auto predict = [&](const Eigen::VectorXd& x, double best) {
-    Pred p{0, 0, 0, std::vector<double>(nf), std::vector<double>(nf)};
-    double ss = 0, sl = 0;
-    for (size_t f = 0; f < nf; ++f) {
-      const auto pr = gps[f].predict(x);
-      p.mu[f] = pr.mean;
-      p.sd[f] = pr.sd;
-      const double res = pr.mean - tf.target_lp[f];
-      ss += res * res;
-      const double lo = std::max(std::abs(res) - 2 * pr.sd, 0.0);
-      sl += lo * lo;
-    }
-    p.mean = std::sqrt(ss / static_cast<double>(nf));
-    p.lower = std::sqrt(sl / static_cast<double>(nf));
-    for (int d = 0; d < kDraws; ++d) {
-      double s2 = 0;
-      for (size_t f = 0; f < nf; ++f) {
-        const double res = p.mu[f] + p.sd[f] * draws[static_cast<size_t>(d) * nf + f] - tf.target_lp[f];
-        s2 += res * res;
-      }
-      p.ei += std::max(best - std::sqrt(s2 / static_cast<double>(nf)), 0.0);
-    }
-    p.ei /= kDraws;
-    return p;
-  };
-  out.incumbent = std::numeric_limits<double>::infinity();
-  for (const auto& p : pts) out.incumbent = std::min(out.incumbent, predict(unit(p), 0).mean);
-  const Pred b = predict(unit(at), out.incumbent);
-  const std::vector<double> truth = soil_features(s, t, tf, replay, at);
+  out.incumbent = sur.incumbent();
+  const cal::Surrogate::Prediction b = sur.predict(at, out.incumbent);
+  const std::vector<double> truth = soil_features(s, t, sur, replay, at);
   out.ok = truth.size() == nf;
   out.mean = b.mean;
   out.lower = b.lower;
@@ -322,14 +244,14 @@ SurrogateAt surrogate_at(const cal::Space& s, const cal::Target& t, const Replay
   out.in_region = b.lower <= r.region_threshold;
   if (out.ok) {
     double zz = 0;
-    for (size_t f = 0; f < nf; ++f) zz += std::pow((truth[f] - b.mu[f]) / std::max(b.sd[f], 1e-12), 2);
+    for (size_t f = 0; f < nf; ++f) zz += std::pow((truth[f] - b.feature_mean[f]) / std::max(b.feature_sd[f], 1e-12), 2);
     out.z_rms = std::sqrt(zz / static_cast<double>(nf));
   }
   out.max_ei = 0;
   for (std::size_t q = 0; q < s.lattice_size(); ++q) {
     const cal::Point p = unflat(s, q);
     if (std::any_of(r.evaluations.begin(), r.evaluations.end(), [&](const auto& e) { return e.point == p; })) continue;
-    out.max_ei = std::max(out.max_ei, predict(unit(p), out.incumbent).ei);
+    out.max_ei = std::max(out.max_ei, sur.predict(p, out.incumbent).ei);
   }
   return out;
 }
@@ -698,7 +620,7 @@ int main(int argc, char** argv) {
           std::sort(sorted.begin(), sorted.end());
           if (sorted.size() > 1) o.runner_up = sorted[1];
         }
-        if (g.best >= 0) o.at_grid_best = surrogate_at(space, t, replay, *r, unflat(space, static_cast<size_t>(g.best)));
+        if (g.best >= 0) o.at_grid_best = surrogate_at(space, t, opt, replay, *r, unflat(space, static_cast<size_t>(g.best)));
         if (dump) {
           std::fprintf(stderr, "== %s: search\n", nt.name.c_str());
           for (const auto& e : r->evaluations)
