@@ -92,20 +92,24 @@ template <bool Periodic, int H>
 
 // One contact's force and torques added to its row's sums and to sphere j (this thread's) or to the
 // thread's buffer (a later thread's j): the additions of both force loops, in this order.
+// The rolling slot (contact/rolling.hpp): |tau| = mu_r |F_n| |c - X| on each body (direction in the
+// gather); the levers c - X of sphere i (centre i1 side) and j.
+inline void rolling_torques(const V3& oa, const V3& ob, const V3& n, double ai, double aj, double mu_r, double fn,
+                            double& mri, double& mrj) {
+  using contact::StandardRolling;
+  mri = StandardRolling::torque(mu_r, fn, V3{oa.x - ai * n.x, oa.y - ai * n.y, oa.z - ai * n.z});
+  mrj = StandardRolling::torque(mu_r, fn, V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
+}
+
 template <bool Rolling>
 inline void World::add_pair(RowSums& r, int i, int j, int i1, const V3& n, const V3& F, double ai, double aj,
-                            double mu_r_pair, double fn, std::vector<Remote>& remote) {
+                            double mri, double mrj, std::vector<Remote>& remote) {
+  (void)i;
   const V3 nxF = cross(n, F);
   r.fx += F.x; r.fy += F.y; r.fz += F.z;
   r.tx -= ai * nxF.x; r.ty -= ai * nxF.y; r.tz -= ai * nxF.z;
-  double mrj = 0;
-  if constexpr (Rolling) {
-    // the rolling slot (contact/rolling.hpp): |tau| = mu_r |F_n| |c - X| on each body (direction in the gather)
-    using contact::StandardRolling;
-    const V3 oa = off_[static_cast<std::size_t>(i)], ob = off_[static_cast<std::size_t>(j)];
-    r.mr += StandardRolling::torque(mu_r_pair, fn, V3{oa.x - ai * n.x, oa.y - ai * n.y, oa.z - ai * n.z});
-    mrj = StandardRolling::torque(mu_r_pair, fn, V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
-  }
+  if constexpr (Rolling) r.mr += mri;
+  else mrj = 0;
   if (j < i1) {  // j is this thread's
     SphereAcc& B = acc_[static_cast<std::size_t>(j)];
     B.fx -= F.x; B.fy -= F.y; B.fz -= F.z;
@@ -183,7 +187,11 @@ void World::pair_forces(int tid) {
       const double fn = contact_force<L>(pab, h, g, dt, F);
       const double ovf = g.delta / std::min(a.r, b.r);
       if (ovf > maxov) { maxov = ovf; maxs = i; }
-      add_pair<Rolling>(sums, i, j, i1, g.n, F, ai, aj, pab.mu_r, fn, remote);
+      double mri = 0, mrj = 0;
+      if constexpr (Rolling)
+        rolling_torques(off_[static_cast<std::size_t>(i)], off_[static_cast<std::size_t>(j)], g.n, ai, aj, pab.mu_r, fn,
+                        mri, mrj);
+      add_pair<Rolling>(sums, i, j, i1, g.n, F, ai, aj, mri, mrj, remote);
     }
     end_row<Rolling>(sums, i);
   }
@@ -205,6 +213,8 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   remote.clear();
   const SpherePos* pos = pos_.data();
   const SphereKin* kin = kin_.data();
+  const SphereAcc* acc = acc_.data();
+  const V3* off = off_.data();
   const int* pj = pj_.data();
   const int* row = row_.data();
   double* ph = ph_.data();
@@ -246,10 +256,17 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
                   std::to_string(kBatch) + ")");
     }
     ncont += n;
-    // gather the touching entries' velocities and histories
+    // gather the touching entries' velocities and histories; the records phase (3) adds into (j's
+    // accumulator, and its offset for the rolling torque) are fetched now, while the kernel runs
     for (int c = 0; c < n; ++c) {
       const SphereKin& ka = kin[B.i[c]];
       const SphereKin& kb = kin[B.j[c]];
+      __builtin_prefetch(acc + B.j[c], 1);
+      if constexpr (Rolling) {
+        const V3 oa = off[B.i[c]], ob = off[B.j[c]];
+        B.oix[c] = oa.x; B.oiy[c] = oa.y; B.oiz[c] = oa.z;
+        B.ojx[c] = ob.x; B.ojy[c] = ob.y; B.ojz[c] = ob.z;
+      }
       B.mi[c] = ka.m; B.mj[c] = kb.m;
       B.vx[c] = ka.vx - kb.vx; B.vy[c] = ka.vy - kb.vy; B.vz[c] = ka.vz - kb.vz;
       B.wix[c] = ka.wx; B.wiy[c] = ka.wy; B.wiz[c] = ka.wz;
@@ -261,6 +278,15 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     // operation by operation; `#pragma omp simd` would keep GCC 12 from it: its lane arrays for the
     // local structs have no vector type)
     kernel(B, P, n, dt);
+    if constexpr (Rolling) {  // the levers' lengths as one vectorised loop, the arithmetic of rolling_torques
+      const double mu_r = P.mu_r;
+      for (int c = 0; c < n; ++c) {
+        const double lix = B.oix[c] - B.ai[c] * B.nx[c], liy = B.oiy[c] - B.ai[c] * B.ny[c], liz = B.oiz[c] - B.ai[c] * B.nz[c];
+        const double ljx = B.ojx[c] + B.aj[c] * B.nx[c], ljy = B.ojy[c] + B.aj[c] * B.ny[c], ljz = B.ojz[c] + B.aj[c] * B.nz[c];
+        B.oix[c] = mu_r * B.fn[c] * std::sqrt(lix * lix + liy * liy + liz * liz);
+        B.ojx[c] = mu_r * B.fn[c] * std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
+      }
+    }
     // (3) histories back; forces and torques added in entry order, as pair_forces adds them
     int c = 0;
     for (int i = ib; i < ie; ++i) {
@@ -270,7 +296,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
         for (int q = 0; q < H; ++q) h[q] = B.h[q][c];
         if (B.ovf[c] > maxov) { maxov = B.ovf[c]; maxs = i; }
         add_pair<Rolling>(sums, i, B.j[c], i1, V3{B.nx[c], B.ny[c], B.nz[c]}, V3{B.fx[c], B.fy[c], B.fz[c]}, B.ai[c],
-                          B.aj[c], P.mu_r, B.fn[c], remote);
+                          B.aj[c], B.oix[c], B.ojx[c], remote);
       }
       end_row<Rolling>(sums, i);
     }

@@ -135,6 +135,9 @@ SphereState World::sphere(std::size_t s) const {
 
 // The sphere records of body b from its body arrays (outside step() the body arrays hold the state).
 void World::update_sphere(std::size_t b) {
+  update_sphere(b, tmpls_[static_cast<std::size_t>(btmpl_[b])].offsets.size() == 1 ? M33{} : qmatrix(q_[b]));
+}
+void World::update_sphere(std::size_t b, const M33& R) {
   const ClumpTemplate& t = tmpls_[static_cast<std::size_t>(btmpl_[b])];
   const std::size_t s0 = static_cast<std::size_t>(sbeg_[b]);
   const V3 X = X_[b], V = V_[b], W = W_[b];
@@ -146,7 +149,6 @@ void World::update_sphere(std::size_t b) {
     off_[s0] = {};
     return;
   }
-  const M33 R = qmatrix(q_[b]);
   for (std::size_t k = 0; k < t.offsets.size(); ++k) {
     const V3 o = mul(R, t.offsets[k] * sc);
     const V3 v = V + cross(W, o);
@@ -281,19 +283,18 @@ void World::body_pass(Pass mode) {
       V_[b] += (h / mass_[b]) * F;
       L_[b] += h * Tq;
     }
+    // omega from L; a moving anisotropic body's is computed once, after its rotation (the one of
+    // the rotation matrix its spheres are placed with)
     if (iso) W_[b] = L_[b] * (1.0 / ib.x);
-    else W_[b] = omega_from_L(q_[b], L_[b], ib);
-    if (move) {
-      const double v2 = dot(V_[b], V_[b]);
-      if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
-      X_[b] += dt * V_[b];
-      if (!iso) {
-        q_[b] = richardson(q_[b], L_[b], ib, dt);
-        W_[b] = omega_from_L(q_[b], L_[b], ib);
-      }
-    }
+    else if (!move) W_[b] = omega_from_L(q_[b], L_[b], ib);
     if (!move) continue;
-    update_sphere(b);
+    const double v2 = dot(V_[b], V_[b]);
+    if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
+    X_[b] += dt * V_[b];
+    if (!iso) q_[b] = richardson(q_[b], L_[b], ib, dt);
+    const M33 R = qmatrix(q_[b]);
+    if (!iso) W_[b] = omega_from_L(R, L_[b], ib);
+    update_sphere(b, R);
     for (std::size_t s = s0; s < s1; ++s) {
       const double dx = pos_[s].x - xbuild_[s].x, dy = pos_[s].y - xbuild_[s].y, dz = pos_[s].z - xbuild_[s].z;
       if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;

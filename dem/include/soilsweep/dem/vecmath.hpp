@@ -51,11 +51,11 @@ inline V3 mulT(const M33& a, V3 v) {
 }
 inline V3 rotate(Quat q, V3 v) { return mul(qmatrix(q), v); }
 // World angular velocity from world angular momentum L and principal inertia Ib (body frame).
-inline V3 omega_from_L(Quat q, V3 L, V3 Ib) {
-  M33 R = qmatrix(q);
+inline V3 omega_from_L(const M33& R, V3 L, V3 Ib) {
   V3 lb = mulT(R, L);
   return mul(R, {lb.x / Ib.x, lb.y / Ib.y, lb.z / Ib.z});
 }
+inline V3 omega_from_L(Quat q, V3 L, V3 Ib) { return omega_from_L(qmatrix(q), L, Ib); }
 // Richardson quaternion step (LAMMPS/LIGGGHTS fix rigid): dq/dt = 1/2 omega q, second order.
 inline Quat richardson(Quat q, V3 L, V3 Ib, double dt) {
   const double dtq = 0.5 * dt;

@@ -84,7 +84,7 @@ struct SphereAcc {  // 48 bytes per sphere
 };
 
 // The touching entries of a block of rows, as arrays (pair_forces_batched): inputs gathered from
-// the records, outputs of the contact law. 128 entries: 28 KB per thread, in L1/L2.
+// the records, outputs of the contact law. 128 entries: 40 KB per thread, in L1/L2.
 inline constexpr int kBatch = 128;
 struct ContactBatch {
   int k[kBatch], i[kBatch], j[kBatch];
@@ -94,6 +94,9 @@ struct ContactBatch {
   double h[5][kBatch];                                  // contact history, then its new value
   double fx[kBatch], fy[kBatch], fz[kBatch], nx[kBatch], ny[kBatch], nz[kBatch];
   double ai[kBatch], aj[kBatch], fn[kBatch], ovf[kBatch];
+  // rolling friction only: the spheres' offsets from their body centres, then the torque magnitudes
+  // on i's and j's body (in oix, ojx)
+  double oix[kBatch], oiy[kBatch], oiz[kBatch], ojx[kBatch], ojy[kBatch], ojz[kBatch];
 };
 // A batched contact-law kernel (dem/src/contact/kernels.cpp: one per row of its registry).
 using ContactLawsFn = void (*)(ContactBatch&, const PairParams&, int, double);
@@ -207,6 +210,7 @@ class World {
   void remap_spheres(const std::vector<int>& old_to_new, std::size_t new_count);
   void update_params();
   void update_sphere(std::size_t b);
+  void update_sphere(std::size_t b, const M33& R);  // R = qmatrix(q_[b]) (unused for one-sphere bodies)
   template <class IO>
   void visit_arrays(IO& io);  // checkpoint.cpp: the state arrays, one list for save and load
   // The fused per-body pass (world.cpp): First = half kick with F_/T_ + drift + zeroing; Middle =
@@ -261,8 +265,8 @@ class World {
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
   };
   template <bool Rolling>
-  void add_pair(RowSums& r, int i, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mu_r_pair,
-                double fn, std::vector<Remote>& remote);
+  void add_pair(RowSums& r, int i, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri,
+                double mrj, std::vector<Remote>& remote);
   template <bool Rolling>
   void end_row(const RowSums& r, int i);
   template <bool Periodic, int H>
