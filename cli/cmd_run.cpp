@@ -77,7 +77,8 @@ void write_summary(const std::filesystem::path& p, const dem::Result& r, const s
       << ", \"side_walls_force_N\": " << num(st.side_walls_force_n) << ", \"bed_weight_N\": " << num(st.bed_weight_n)
       << ", \"balance\": " << num(st.balance) << ", \"max_overlap_fraction\": " << num(st.max_overlap_fraction)
       << ", \"p99_overlap_fraction\": " << num(st.p99_overlap_fraction);
-    if (st.name == "compress") f << ", \"plate_lowest_z_m\": " << num(st.plate_lowest_z_m);
+    if (st.name == "compress")
+      f << ", \"plate_lowest_z_m\": " << num(st.plate_lowest_z_m) << ", \"withdraw_m\": " << num(st.withdraw_m);
     f << "}";
   }
   f << (r.stages.empty() ? "]\n" : "\n  ]\n") << "}\n";

@@ -21,7 +21,10 @@ namespace soilsweep::dem {
 // 1.2: every stage ends at rest (KE and force balance), pre-compression from the trimmed surface, no
 //      adhesion on the geometry by default, overlap guard -> instability bound + statistics,
 //      coarse-graining scale (PHYSICS.md 3.8, 13, 13.1, 14#14)
-const char* engine_version() { return "soilsweep-dem 1.2"; }
+// 1.3: the compression plate withdraws until it has been clear of the bed for 0.01 s (not the whole
+//      stroke); quaternion normalisation and omega from L multiply by reciprocals (LAMMPS's
+//      MathExtra): clump orientations differ in the last bits
+const char* engine_version() { return "soilsweep-dem 1.3"; }
 
 const char* stage_name(Stage s) {
   switch (s) {
@@ -313,9 +316,9 @@ struct Runner {
   struct StageNumbers {
     std::int64_t layer, steps, rest_stage, at_rest;
     double sim_time_s, wall_s, mean_ke_j, floor_force_n, side_walls_force_n, bed_weight_n, balance, max_ov, p99_ov,
-        plate_lowest_z_m;
+        plate_lowest_z_m, withdraw_m;
   };
-  static constexpr char kBedMagic[8] = {'S', 'S', 'W', 'B', 'E', 'D', '0', '2'};
+  static constexpr char kBedMagic[8] = {'S', 'S', 'W', 'B', 'E', 'D', '0', '3'};
 
   std::string snapshot() const {
     const BedMeta m{res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n, res.bed_mass_kg,
@@ -326,7 +329,7 @@ struct Runner {
     for (const StageReport& r : res.stages) {
       const StageNumbers n{r.layer, r.steps, r.rest_stage, r.at_rest, r.sim_time_s, r.wall_s, r.mean_ke_j,
                            r.floor_force_n, r.side_walls_force_n, r.bed_weight_n, r.balance, r.max_overlap_fraction,
-                           r.p99_overlap_fraction, r.plate_lowest_z_m};
+                           r.p99_overlap_fraction, r.plate_lowest_z_m, r.withdraw_m};
       const std::uint32_t len = static_cast<std::uint32_t>(r.name.size());
       out.append(reinterpret_cast<const char*>(&len), sizeof len);
       out += r.name;
@@ -341,7 +344,7 @@ struct Runner {
   void restore(const std::string& bytes, const std::string& key) {
     const std::string what = "bed checkpoint " + key.substr(0, 12);
     if (bytes.size() < sizeof kBedMagic + sizeof(BedMeta) || bytes.compare(0, sizeof kBedMagic, kBedMagic, sizeof kBedMagic) != 0)
-      throw Error(what + ": not a soilsweep bed checkpoint (expected the SSWBED02 header)");
+      throw Error(what + ": not a soilsweep bed checkpoint (expected the SSWBED03 header)");
     BedMeta m;
     std::size_t at = sizeof kBedMagic;
     std::memcpy(&m, bytes.data() + at, sizeof m);
@@ -373,6 +376,7 @@ struct Runner {
       r.max_overlap_fraction = n.max_ov;
       r.p99_overlap_fraction = n.p99_ov;
       r.plate_lowest_z_m = n.plate_lowest_z_m;
+      r.withdraw_m = n.withdraw_m;
       stages.push_back(std::move(r));
     }
     w.load_state(bytes.substr(at), what);
@@ -410,10 +414,20 @@ struct Runner {
     cur.plate_lowest_z_m = w.geometry(comp_g).point.z;
     spdlog::info("compression plate at {:.4f} m ({:.4f} m below the trimmed surface {:.4f} m; started at {:.4f} m)",
                  w.geometry(comp_g).point.z, depth, surface, top);
+    // Withdrawal (engine 1.3): up at the same speed until no particle has touched the plate for
+    // kClearS (the bed springs back by a few mm; beyond that the plate moves through empty space and
+    // is taken away), at most to its start height and on (grains lifted by an adhesive plate).
     w.geometry(comp_g).velocity = {0, 0, speed};
-    advance(n);
-    const std::int64_t guard = n + 1;
-    for (std::int64_t k = 0; k < guard && std::abs(w.geometry(comp_g).force.z) > 0; k += 10) advance(10);
+    constexpr double kClearS = 0.01;
+    const std::int64_t clear_needed = std::max<std::int64_t>(10, static_cast<std::int64_t>(std::ceil(kClearS / w.dt())));
+    const std::int64_t guard = 2 * n + 1;
+    std::int64_t clear = 0;
+    for (std::int64_t k = 0; k < guard && clear < clear_needed; k += 10) {
+      advance(10);
+      clear = std::abs(w.geometry(comp_g).force.z) > 0 ? 0 : clear + 10;
+      if (k % chunk < 10) sample_overlaps();
+    }
+    cur.withdraw_m = w.geometry(comp_g).point.z - cur.plate_lowest_z_m;
     w.geometry(comp_g).velocity = {};
     w.geometry(comp_g).active = false;
     w.geometry_changed();

@@ -285,15 +285,16 @@ void World::body_pass(Pass mode) {
     }
     // omega from L; a moving anisotropic body's is computed once, after its rotation (the one of
     // the rotation matrix its spheres are placed with)
+    const V3 ibi = iso ? V3{} : inverse(ib);
     if (iso) W_[b] = L_[b] * (1.0 / ib.x);
-    else if (!move) W_[b] = omega_from_L(q_[b], L_[b], ib);
+    else if (!move) W_[b] = omega_from_L(q_[b], L_[b], ibi);
     if (!move) continue;
     const double v2 = dot(V_[b], V_[b]);
     if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
     X_[b] += dt * V_[b];
-    if (!iso) q_[b] = richardson(q_[b], L_[b], ib, dt);
+    if (!iso) q_[b] = richardson(q_[b], L_[b], ibi, dt);
     const M33 R = qmatrix(q_[b]);
-    if (!iso) W_[b] = omega_from_L(R, L_[b], ib);
+    if (!iso) W_[b] = omega_from_L(R, L_[b], ibi);
     update_sphere(b, R);
     for (std::size_t s = s0; s < s1; ++s) {
       const double dx = pos_[s].x - xbuild_[s].x, dy = pos_[s].y - xbuild_[s].y, dz = pos_[s].z - xbuild_[s].z;

@@ -152,7 +152,7 @@ class DemEndToEnd : public ::testing::Test {
                      "axes { path: \"bevameter.diameter_m\" values: [\"0.06\", \"0.08\"] }\n"
                      "seeds: [1, 2, 3]\n");
     w.db = w.dir / "homogeneous.db";
-    const Ran r = run_soilsweep({"sweep", sweep, "--workers", "2", "--db", w.db, "--spool", w.dir / "spool"},
+    const Ran r = run_soilsweep({"sweep", sweep, "--workers", "2", "--db", w.db, "--spool", w.dir / "spool", "--bed-cache", w.dir / "beds"},
                                 w.dir.path().string(), 600);
     if (r.status != 0) w.setup_error += "sweep failed: " + r.err + "\n";
   }

@@ -46,7 +46,10 @@ class Cluster {
     std::vector<std::string> args = {"worker",      "--connect", worker_ep(), "--id",        id,
                                      "--heartbeat", kHeartbeat,  "--liveness", kLiveness,    "--reconnect-initial",
                                      "0.1",         "--reconnect-max", "0.5",  "--resend",   "0.5",
-                                     "--spool",     dir / ("spool-" + id),     "--log-level", "info"};
+                                     "--spool",     dir / ("spool-" + id),     "--log-level", "info",
+                                     // a bed library of its own: the default one ($TMPDIR) outlives the test
+                                     // and may hold beds of another build of the same engine version
+                                     "--bed-cache", dir / ("beds-" + id)};
     args.insert(args.end(), extra.begin(), extra.end());
     const std::string log = dir / ("worker-" + id);
     workers[id] = std::make_unique<Process>(args, log + ".out", log + ".err");

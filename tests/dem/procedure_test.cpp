@@ -78,6 +78,8 @@ TEST(Procedure, EveryStageEndsAtRestAndPrecompressionIsFromTheTrimmedSurface) {
   // The released cohesionless bed springs back (elastic overlaps up to ~0.8 r recover), but stays below
   // the trimmed surface.
   EXPECT_LT(z_contact, cfg.bed.top_layer_height_m);
+  // Withdrawal: at least the 0.01 s clear of the bed (the early end is tested below).
+  EXPECT_GE(c->withdraw_m, 0.01 * cfg.bed.compression_speed_m_s);
 
   // Overlap statistics: p99 <= max <= the instability bound, and compression raises the overlaps.
   const StageReport* settle = find_stage(r, "settle");
@@ -89,6 +91,31 @@ TEST(Procedure, EveryStageEndsAtRestAndPrecompressionIsFromTheTrimmedSurface) {
   }
   EXPECT_GT(comp->p99_overlap_fraction, settle->p99_overlap_fraction);
   EXPECT_GT(comp->max_overlap_fraction, settle->max_overlap_fraction);
+}
+
+// Withdrawal (engine 1.3): the compression plate rises until it has been clear of the bed for 0.01 s,
+// then leaves; engine 1.2 took it back to its start height (above the trimmed surface) first. At
+// 0.1 m/s the released tiny bed springs back and holds to the plate for ~15 mm (the normal damping of
+// the separating contacts pulls: -14 N at most), and the plate is clear below the trimmed surface.
+TEST(Procedure, CompressionPlateLeavesOnceClearOfTheBed) {
+  v1::SimSpec s = tiny_spec();
+  s.mutable_material()->mutable_eepa()->set_pull_off_force_n(0);
+  s.mutable_bed()->set_precompression_m(0.04);
+  s.mutable_bed()->set_compression_speed_m_s(0.1);
+  s.mutable_bevameter()->set_duration_s(0.05);
+  s.mutable_numerics()->set_rayleigh_fraction(0.06);
+  s.mutable_numerics()->set_seed(2);
+  const Config cfg = worker::to_dem_config(s);
+  const Result r = run_bevameter(cfg);
+  const StageReport* c = find_stage(r, "compress");
+  ASSERT_NE(c, nullptr);
+  const double surface = cfg.bed.top_layer_height_m;
+  EXPECT_NEAR(c->plate_lowest_z_m, surface - cfg.bed.precompression_m, cfg.bed.compression_speed_m_s * r.dt_s);
+  EXPECT_GE(c->withdraw_m, 0.01 * cfg.bed.compression_speed_m_s);  // the spring-back and 0.01 s clear
+  EXPECT_LT(c->plate_lowest_z_m + c->withdraw_m, surface);           // left below the trimmed surface
+  const StageReport* rest = find_stage(r, "rest after compression");
+  ASSERT_NE(rest, nullptr);
+  EXPECT_TRUE(rest->at_rest);
 }
 
 // One elastic sphere (lambda_p = 0, so the equilibrium is unique) resting on the floor under gravity:

@@ -119,7 +119,9 @@ class MultiHost : public ::testing::Test {
                                   "--reconnect-max",
                                   "1",
                                   "--spool",
-                                  dir_ / ("spool-" + id)};
+                                  dir_ / ("spool-" + id),
+                                  "--bed-cache",
+                                  dir_ / ("beds-" + id)};
     for (const auto& a : curve_client(key)) args.push_back(a);
     return std::make_unique<Process>(args, dir_ / (id + ".log"));
   }

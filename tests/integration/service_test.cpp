@@ -176,7 +176,7 @@ TEST(Service, EmbeddedSweepCommandRunsToTheEndAndReusesResults) {
   const std::string sweep = dir / "two.textproto";
   write_file(sweep, tiny_sweep_text("two", "axes { path: \"material.static_friction\" values: [\"0.3\", \"0.5\"] }"));
   const std::string db = dir / "soils.db";
-  const std::vector<std::string> args = {"sweep", sweep, "--workers", "2", "--db", db, "--heartbeat", "0.1"};
+  const std::vector<std::string> args = {"sweep", sweep, "--workers", "2", "--db", db, "--heartbeat", "0.1", "--bed-cache", dir / "beds"};
   const auto r = run_soilsweep(args, dir.path().string(), 120);
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("k kN/m^(n+2)"), std::string::npos) << r.out;

@@ -76,6 +76,7 @@ struct StageReport {
   double balance = 0;            // (floor + side walls) / weight - 1
   double max_overlap_fraction = 0, p99_overlap_fraction = 0;
   double plate_lowest_z_m = 0;   // compress: lowest position of the compression plate, m
+  double withdraw_m = 0;         // compress: how far the plate rose until clear of the bed for 0.01 s, m
 };
 
 struct Result {

@@ -27,9 +27,10 @@ inline Quat qmul(Quat a, Quat b) {
   return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
           a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
+// (One division per normalisation, as LAMMPS's MathExtra::qnormalize: engine 1.3.)
 inline Quat qnormalized(Quat q) {
-  double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-  return {q.w / n, q.x / n, q.y / n, q.z / n};
+  const double inv = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
 }
 // Rotation matrix rows of q (row-major 3x3).
 struct M33 {
@@ -50,21 +51,24 @@ inline V3 mulT(const M33& a, V3 v) {
           a.m[0][2] * v.x + a.m[1][2] * v.y + a.m[2][2] * v.z};
 }
 inline V3 rotate(Quat q, V3 v) { return mul(qmatrix(q), v); }
-// World angular velocity from world angular momentum L and principal inertia Ib (body frame).
-inline V3 omega_from_L(const M33& R, V3 L, V3 Ib) {
+// World angular velocity from world angular momentum L and the inverse principal inertia Ibi =
+// (1/I1, 1/I2, 1/I3) (body frame; multiplied, not divided, since engine 1.3).
+inline V3 inverse(V3 Ib) { return {1.0 / Ib.x, 1.0 / Ib.y, 1.0 / Ib.z}; }
+inline V3 omega_from_L(const M33& R, V3 L, V3 Ibi) {
   V3 lb = mulT(R, L);
-  return mul(R, {lb.x / Ib.x, lb.y / Ib.y, lb.z / Ib.z});
+  return mul(R, {lb.x * Ibi.x, lb.y * Ibi.y, lb.z * Ibi.z});
 }
-inline V3 omega_from_L(Quat q, V3 L, V3 Ib) { return omega_from_L(qmatrix(q), L, Ib); }
-// Richardson quaternion step (LAMMPS/LIGGGHTS fix rigid): dq/dt = 1/2 omega q, second order.
-inline Quat richardson(Quat q, V3 L, V3 Ib, double dt) {
+inline V3 omega_from_L(Quat q, V3 L, V3 Ibi) { return omega_from_L(qmatrix(q), L, Ibi); }
+// Richardson quaternion step (LAMMPS/LIGGGHTS fix rigid): dq/dt = 1/2 omega q, second order; Ibi is
+// the inverse principal inertia.
+inline Quat richardson(Quat q, V3 L, V3 Ibi, double dt) {
   const double dtq = 0.5 * dt;
-  V3 w = omega_from_L(q, L, Ib);
+  V3 w = omega_from_L(q, L, Ibi);
   Quat wq = qmul({0, w.x, w.y, w.z}, q);
   Quat qfull = qnormalized({q.w + dtq * wq.w, q.x + dtq * wq.x, q.y + dtq * wq.y, q.z + dtq * wq.z});
   Quat qhalf = qnormalized({q.w + 0.5 * dtq * wq.w, q.x + 0.5 * dtq * wq.x, q.y + 0.5 * dtq * wq.y,
                             q.z + 0.5 * dtq * wq.z});
-  w = omega_from_L(qhalf, L, Ib);
+  w = omega_from_L(qhalf, L, Ibi);
   wq = qmul({0, w.x, w.y, w.z}, qhalf);
   qhalf = qnormalized({qhalf.w + 0.5 * dtq * wq.w, qhalf.x + 0.5 * dtq * wq.x, qhalf.y + 0.5 * dtq * wq.y,
                        qhalf.z + 0.5 * dtq * wq.z});
