@@ -15,6 +15,7 @@ add_library(soilsweep_analysis STATIC
   src/reproduce.cpp
   src/reproduce_fidelity.cpp
   src/reproduce_figures.cpp
+  src/reproduce_paper_job.cpp
   src/reproduce_reasons.cpp
   src/reproduce_report.cpp
   src/fit_report.cpp

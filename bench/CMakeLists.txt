@@ -28,7 +28,7 @@ target_compile_definitions(fit_coverage PRIVATE SOILSWEEP_SHARED_DIR="${PROJECT_
 # What one paper-fidelity job costs on this machine (issue 22 item 6; bench/README.md "paper-job").
 add_executable(paper_job paper_job.cpp)
 target_link_libraries(paper_job PRIVATE soilsweep_dem soilsweep_simconfig soilsweep_spec soilsweep_fitting
-                      soilsweep_worker soilsweep_flags spdlog::spdlog)
+                      soilsweep_worker soilsweep_flags spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_definitions(paper_job PRIVATE SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Calibration against the full grid (docs/calibration.md "Benchmark"; bench/README.md "calibrate-replay"):

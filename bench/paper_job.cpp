@@ -1,5 +1,5 @@
 // What one paper-fidelity job costs (issue 22 item 6; bench/README.md "paper-job"):
-//   paper_job [--preset NAME|FILE] [--set path=value]... [--plates D1,D2] [--threads T] [--beds DIR]
+//   paper_job [--preset NAME|FILE] [--set path=value]... [--plates D1,D2] [--threads T] [--beds DIR] [--json FILE]
 // runs one grid point of a preset (default `paper`) on each plate diameter, the way a worker runs the
 // sweep's jobs: through the worker's bed library (worker::BedCache in DIR, default
 // build/paper-job-beds, keys = spec::bed_keys as the worker computes them), so the first plate
@@ -7,11 +7,15 @@
 // starts from that pre-compressed bed. Prints every stage (simulated time, steps, wall time, rest),
 // then per plate the sphere-steps, rate, k and n, and the job's cost: the settled bed (made once per
 // friction x pull-off, shared by the 18 jobs of its grid row) apart from the job proper
-// (pre-compression + both penetrations). Machine: cores and load average are printed.
+// (pre-compression + both penetrations). Machine: cores and load average are printed. --json writes the
+// same measurement for `soilsweep reproduce --paper-job FILE` (docs/reproduction.md's cost section).
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -37,7 +41,7 @@ std::string load_average() {
 
 int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::warn);
-  std::string preset = "paper", beds = "build/paper-job-beds";
+  std::string preset = "paper", beds = "build/paper-job-beds", json_path;
   std::vector<std::string> sets;
   std::vector<double> plates = {0.2, 0.4};
   int threads = 2;
@@ -49,6 +53,7 @@ int main(int argc, char** argv) {
     else if (a == "--set") sets.push_back(v);
     else if (a == "--threads") threads = std::atoi(v.c_str());
     else if (a == "--beds") beds = v;
+    else if (a == "--json") json_path = v;
     else if (a == "--plates") {
       plates.clear();
       std::stringstream ss(v);
@@ -65,6 +70,34 @@ int main(int argc, char** argv) {
                 std::thread::hardware_concurrency(), threads, load_average().c_str(), beds.c_str());
     for (const auto& s : sets) std::printf("  --set %s\n", s.c_str());
     double job_wall = 0, library_wall = 0, job_ss = 0, library_ss = 0;
+    nlohmann::ordered_json doc, jplates = nlohmann::ordered_json::array(), jstages = nlohmann::ordered_json::array();
+    const std::time_t now = std::time(nullptr);
+    char when[32];
+    std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+    doc["tool"] = "bench/paper_job";
+    doc["preset"] = preset;
+    doc["sets"] = sets;
+    doc["engine"] = dem::engine_version();
+    doc["measured_at"] = when;
+    doc["cores"] = std::thread::hardware_concurrency();
+    doc["threads"] = threads;
+    doc["load_at_start"] = load_average();
+    double library_bed_s = NAN, precompression_s = NAN;
+    // written after every plate (a run stopped after the first keeps what it measured); "complete"
+    // once every plate ran
+    auto write_json = [&](bool complete) {
+      if (json_path.empty()) return;
+      doc["complete"] = complete;
+      doc["load_at_end"] = load_average();
+      doc["library_bed_s"] = library_bed_s;
+      doc["precompression_s"] = precompression_s;
+      doc["job_s"] = job_wall;
+      doc["plates"] = jplates;
+      doc["stages"] = jstages;
+      std::ofstream out(json_path);
+      out << doc.dump(2) << "\n";
+      if (!out) throw std::runtime_error("cannot write " + json_path);
+    };
     for (double d : plates) {
       v1::SimSpec s = base;
       s.mutable_bevameter()->set_diameter_m(d);
@@ -105,7 +138,19 @@ int main(int argc, char** argv) {
                   r.wall_s, settle, (from_settled || from_pre) ? " reused, not run" : "", prep,
                   from_pre ? " reused, not run" : "", pen, static_cast<double>(r.sphere_steps), r.sphere_steps_per_s,
                   f.ok ? f.k / 1e3 : NAN, f.ok ? f.n : NAN, r.porosity);
+      for (const auto& st : r.stages)
+        jstages.push_back({{"plate_m", d}, {"name", st.name}, {"layer", st.layer}, {"sim_s", st.sim_time_s},
+                           {"steps", st.steps}, {"wall_s", st.wall_s}, {"rest_stage", st.rest_stage},
+                           {"at_rest", st.at_rest}, {"balance", st.balance}});
+      // what the stages cost when they were made (a reused bed brings its own stage reports)
+      if (std::isnan(library_bed_s)) library_bed_s = settle;
+      if (std::isnan(precompression_s)) precompression_s = prep;
+      jplates.push_back({{"diameter_m", d}, {"reused_bed", r.reused_bed}, {"spheres", r.spheres}, {"dt_s", r.dt_s},
+                         {"penetration_s", pen}, {"sphere_steps", r.sphere_steps},
+                         {"sphere_steps_per_s", r.sphere_steps_per_s}, {"k_kn", f.ok ? f.k / 1e3 : 0.0},
+                         {"n", f.ok ? f.n : 0.0}, {"porosity", r.porosity}});
       job_wall += pen + (from_pre ? 0 : prep);
+      write_json(false);
       if (!from_settled && !from_pre) library_wall += settle;
       job_ss += static_cast<double>(r.sphere_steps);
       library_ss += static_cast<double>(r.sphere_steps_reused);
@@ -115,6 +160,8 @@ int main(int argc, char** argv) {
                 plates.size(), job_wall, job_wall / 60, threads, library_wall);
     std::printf("sphere-steps computed by this job: %.4g (reused checkpoints had cost %.4g); load now %s\n", job_ss,
                 library_ss, load_average().c_str());
+    write_json(true);
+    if (!json_path.empty()) std::printf("measurement written to %s\n", json_path.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "paper_job: %s\n", e.what());

@@ -1,5 +1,5 @@
 // soilsweep reproduce --db FILE [--sweep NAME] [--out docs/reproduction.md] [--figures docs/reproduction]
-//                     [--paper-preset paper] [--zmax 0.1] [--fidelity-db DB] [--no-figures]
+//                     [--paper-preset paper] [--zmax 0.1] [--fidelity-db DB] [--paper-job FILE] [--no-figures]
 // The paper reproduction document and its figures from one sweep of a soil-response database
 // (analysis/reproduce.hpp).
 #include <cstdio>
@@ -28,6 +28,8 @@ void register_reproduce(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--fidelity-db", a->fidelity_db,
                   "Database with the fidelity study (sweeps fidelity-*: sweeps/fidelity/, bench/study/run-fidelity-study.sh)");
+  cmd->add_option("--paper-job", a->paper_job,
+                  "A paper-fidelity job measured by bench/paper_job --json, for the cost section's measurement and projection");
   cmd->add_flag("--no-figures", a->no_figures, "Write the document without making the figures");
   cmd->callback([a] {
     auto res = analysis::reproduce::reproduce(*a);

@@ -266,6 +266,12 @@ Result<Outcome> reproduce(const Request& a) {
   if (a.job_threads > 0) in.command += " --job-threads " + std::to_string(a.job_threads);
   if (a.zmax != 0.1) in.command += " --zmax " + shell_word(std::to_string(a.zmax));
   if (!a.fidelity_db.empty()) in.command += " --fidelity-db " + shell_word(a.fidelity_db);
+  if (!a.paper_job.empty()) {
+    in.command += " --paper-job " + shell_word(a.paper_job);
+    auto job = load_paper_job(a.paper_job);
+    if (!job) return job.error();
+    in.paper_job = std::move(*job);
+  }
   if (!a.fidelity_db.empty()) {
     auto study = load_fidelity_study(a.fidelity_db);
     if (!study) return study.error();

@@ -286,6 +286,7 @@ void cost(const Inputs& in, std::string& md) {
           "is off by that ratio. This sweep ran %.3g times the nominal (setup + penetration) / dt steps per job; the "
           "projection uses the nominal count.\n\n",
           c.spheres_mean, c.paper_spheres, c.measured_steps_ratio);
+  md += render_paper_job(in);
 }
 
 }  // namespace

@@ -366,6 +366,63 @@ TEST_F(ReproduceCommand, FidelityStudyComparesEachVariantWithTheReference) {
   EXPECT_NE(bad.err.find("no sweep named fidelity-*"), std::string::npos) << bad.err;
 }
 
+// A bench/paper_job --json measurement with round numbers: the cost section shows it and projects the
+// paper's grid from it (16 settled beds, 128 pre-compressions, 288 penetrations), and a file without
+// a field is a one-line error naming it, with no document written.
+std::string paper_job_json(bool with_library = true) {
+  std::string s = R"({"tool": "bench/paper_job", "preset": "paper-fast", "sets": [], "engine": "soilsweep-dem 1.3",
+    "measured_at": "2026-12-17 06:00 UTC", "cores": 2, "threads": 2, "load_at_start": "0.5", "complete": true,
+    "load_at_end": "2.0", )";
+  if (with_library) s += R"("library_bed_s": 1200, )";
+  s += R"("precompression_s": 600, "job_s": 2600,
+    "plates": [{"diameter_m": 0.2, "reused_bed": "none", "spheres": 196000, "dt_s": 5.7e-5, "penetration_s": 900,
+                "sphere_steps": 8.5e9, "sphere_steps_per_s": 7.5e6, "k_kn": 4500, "n": 0.61, "porosity": 0.34},
+               {"diameter_m": 0.4, "reused_bed": "precompressed", "spheres": 196000, "dt_s": 5.7e-5,
+                "penetration_s": 1100, "sphere_steps": 8.5e9, "sphere_steps_per_s": 7.7e6, "k_kn": 2500, "n": 0.7,
+                "porosity": 0.34}],
+    "stages": [{"plate_m": 0.2, "name": "settle", "layer": 0, "sim_s": 1.0, "steps": 28800, "wall_s": 900,
+                "rest_stage": true, "at_rest": false, "balance": 0.1},
+               {"plate_m": 0.2, "name": "penetrate", "layer": 0, "sim_s": 2.5, "steps": 43500, "wall_s": 900,
+                "rest_stage": false, "at_rest": false, "balance": 0},
+               {"plate_m": 0.4, "name": "settle", "layer": 0, "sim_s": 1.0, "steps": 28800, "wall_s": 900,
+                "rest_stage": true, "at_rest": false, "balance": 0.1},
+               {"plate_m": 0.4, "name": "penetrate", "layer": 0, "sim_s": 2.5, "steps": 43500, "wall_s": 1100,
+                "rest_stage": false, "at_rest": false, "balance": 0}]})";
+  return s;
+}
+
+TEST_F(ReproduceCommand, PaperJobMeasurementProjectsTheGrid) {
+  const fs::path job = dir_ / "paper-job.json";
+  std::ofstream(job) << paper_job_json();
+  const std::string doc = reproduce(Plant{}, "--no-figures --paper-job " + job.string());
+  const std::string sec = doc.substr(doc.find("### Measured: one paper-fidelity job"));
+  EXPECT_NE(sec.find("engine soilsweep-dem 1.3, measured 2026-12-17 06:00 UTC, 2 threads on a 2-core machine"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("Its preset is `paper-fast`, not `paper`"), std::string::npos) << sec;
+  // the stages: the first plate's all, the later plate's own penetration only
+  EXPECT_NE(sec.find("| settle | 0.2 m | 1 s | 28800 | 15.0 min | **no** (time limit) |"), std::string::npos) << sec;
+  EXPECT_EQ(sec.find("| settle | 0.4 m"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("| penetrate | 0.4 m | 2.5 s | 43500 | 18.3 min | - |"), std::string::npos) << sec;
+  // one job: 600 + 900 + 1100 s
+  EXPECT_NE(sec.find("**43.3 min** wall on 2 threads"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("the settled bed itself: 20.0 min"), std::string::npos) << sec;
+  // (16 x 1200 + 128 x 600 + 144 x 2 x 1000) s x 2 threads = 213.3 core-hours
+  EXPECT_NE(sec.find("**213 core-hours** at 2 threads per job"), std::string::npos) << sec;
+  // 1 x 32 cores: 16 jobs at once, 1 bed wave + 9 job waves = 1200 + 9 x 2600 s = 6.83 h; 9 x 32: 1200 + 2600 s
+  EXPECT_NE(sec.find("| 1 x 32 | 16 | 6.83 h |"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("| 3 x 32 | 48 | 2.5 h |"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("| 9 x 32 | 144 | 1.06 h |"), std::string::npos) << sec;
+  EXPECT_NE(doc.find("--paper-job " + job.string()), std::string::npos);  // in the regenerate command
+
+  std::ofstream(job) << paper_job_json(false);
+  fs::remove(dir_ / "doc.md");
+  const Proc bad = run("reproduce --db " + (dir_ / "soils.db").string() + " --out " + (dir_ / "doc.md").string() +
+                       " --no-figures --paper-job " + job.string());
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_NE(bad.err.find("--paper-job " + job.string() + ": field 'library_bed_s' is missing"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "doc.md"));
+}
+
 TEST_F(ReproduceCommand, MissingDatabaseIsOneLineError) {
   const Proc r = run("reproduce --db " + (dir_ / "nope.db").string() + " --out " + (dir_ / "doc.md").string());
   EXPECT_NE(r.rc, 0);

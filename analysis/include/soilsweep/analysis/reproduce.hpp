@@ -83,6 +83,28 @@ struct FidelityStudy {
   std::vector<FidelityPoint> points;
 };
 
+// One paper-fidelity job as `bench/paper_job --json` measured it (bench/README.md "paper-job"): the
+// library's settled bed, the pre-compression and each plate's penetration, wall seconds on `threads`
+// threads of a `cores`-core machine. A reused bed's stages count at what they cost when made.
+struct PaperJob {
+  struct Plate {
+    double diameter_m = 0, penetration_s = 0, sphere_steps = 0, rate = 0, k_kn = 0, n = 0;
+    std::int64_t spheres = 0;
+    std::string reused_bed;
+  };
+  struct Stage {
+    double plate_m = 0, sim_s = 0, wall_s = 0;
+    std::int64_t steps = 0;
+    std::string name;
+    bool rest_stage = false, at_rest = false;
+  };
+  std::string path, preset, engine, measured_at;
+  int threads = 0, cores = 0;
+  bool complete = false;          // every plate asked for ran
+  double library_bed_s = 0, precompression_s = 0, job_s = 0;
+  std::vector<Plate> plates;
+  std::vector<Stage> stages;      // of every plate's run, in order
+};
 struct Inputs {
   std::string db_path, sweep, out_path, figures_dir, paper_preset_name;
   std::string command;  // the one command that regenerates the document
@@ -102,12 +124,19 @@ struct Inputs {
   bool figures_made = false;
   std::string figures_problem;             // why figures are missing (no gnuplot, --no-figures)
   FidelityStudy study;                     // empty without --fidelity-db
+  std::optional<PaperJob> paper_job;       // --paper-job: the measured paper-fidelity job
 };
+
+// Reads a paper_job --json file; errors name the file and the field.
+Result<PaperJob> load_paper_job(const std::string& path);
+// The cost section's measured paper-fidelity job and the sweep it projects (empty without one).
+std::string render_paper_job(const Inputs& in);
 
 // What `soilsweep reproduce` is asked.
 struct Request {
   std::string db, sweep, out = "docs/reproduction.md", figures = "docs/reproduction", preset = "paper";
   std::string fidelity_db;
+  std::string paper_job;  // --paper-job: a bench/paper_job --json measurement for the cost section
   double zmax = 0.1;
   int job_threads = 0;
   bool no_figures = false;

@@ -24,6 +24,10 @@ inline constexpr double kMatchDiameterM = 0.4;                    // "bevameter 
 inline constexpr double kFigurePrecompressionM[2] = {0.100, 0.200};  // Figures 10-13
 inline constexpr double kSmallPlateM = 0.2, kLargePlateM = 0.4;
 inline constexpr double kPlateauPullOffN = -20.0;  // "stabilizes for f0 < -20.0 N"
+// The grid of section 5 (sweeps/paper-coarse.textproto): static friction x pull-off force x
+// pre-compression (0 included) x plate diameter.
+inline constexpr int kFrictionLevels = 4, kPullOffLevels = 4, kPrecompressionLevels = 9, kPlateLevels = 2;
+static_assert(kFrictionLevels * kPullOffLevels * kPrecompressionLevels * kPlateLevels == kSoils);
 }  // namespace paper
 
 // Verdict rules. A directional trend agrees when the mean step has the stated sign AND at least
