@@ -59,13 +59,6 @@ struct Reader {
   }
 };
 
-std::string f(const char* fmt, auto... a) {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf, fmt, a...);
-  return buf;
-}
-std::string minutes(double s) { return f("%.1f min", s / 60); }
-
 }  // namespace
 
 Result<PaperJob> load_paper_job(const std::string& path) {
@@ -151,7 +144,7 @@ std::string render_paper_job(const Inputs& in) {
     shown_plate = st.plate_m;
     if (!first && st.name != "penetrate") continue;
     md += f("| %s | %.3g m | %.3g s | %lld | %s | %s |\n", st.name.c_str(), st.plate_m, st.sim_s,
-            static_cast<long long>(st.steps), minutes(st.wall_s).c_str(),
+            static_cast<long long>(st.steps), hours(st.wall_s).c_str(),
             st.rest_stage ? (st.at_rest ? "yes" : "**no** (time limit)") : "-");
   }
   md += "\n| plate | spheres | plate stage: sphere-steps | sphere-steps/s | k | n |\n|---|---|---|---|---|---|\n";
@@ -169,8 +162,8 @@ std::string render_paper_job(const Inputs& in) {
   const double job = j.precompression_s + pen;
   md += f("\nOne job (pre-compression + %zu penetration%s, the settled bed from the library): **%s** wall on %d threads "
           "(issue goal: 20 min on 2 cores); the settled bed itself: %s, once per static friction x pull-off force.\n\n",
-          j.plates.size(), j.plates.size() == 1 ? "" : "s", minutes(job).c_str(), j.threads,
-          minutes(j.library_bed_s).c_str());
+          j.plates.size(), j.plates.size() == 1 ? "" : "s", hours(job).c_str(), j.threads,
+          hours(j.library_bed_s).c_str());
   // The grid at these costs: one library bed per friction x pull-off, one pre-compression per
   // non-zero level of each, one penetration per plate diameter of each pre-compressed bed.
   const int beds = paper::kFrictionLevels * paper::kPullOffLevels;
@@ -183,8 +176,8 @@ std::string render_paper_job(const Inputs& in) {
   md += f("Projected onto the paper's grid (%d soils): %d settled beds, %d pre-compressions (the %d non-zero levels of "
           "each bed, each counted at the measured %s: deeper levels take longer, shallower ones less) and %d "
           "penetrations at the measured mean of %s per plate: **%.3g core-hours** at %d threads per job.\n\n",
-          paper::kSoils, beds, compressions, paper::kPrecompressionLevels - 1, minutes(j.precompression_s).c_str(),
-          paper::kSoils, minutes(per_plate).c_str(), core_h, j.threads);
+          paper::kSoils, beds, compressions, paper::kPrecompressionLevels - 1, hours(j.precompression_s).c_str(),
+          paper::kSoils, hours(per_plate).c_str(), core_h, j.threads);
   md += "| nodes x cores | jobs at once | wall time (beds first, then the jobs, in waves) |\n|---|---|---|\n";
   for (int nodes : {1, 3, 9}) {
     const int slots = std::max(1, nodes * kNodeCores / j.threads);

@@ -102,9 +102,8 @@ inline void rolling_torques(const V3& oa, const V3& ob, const V3& n, double ai, 
 }
 
 template <bool Rolling>
-inline void World::add_pair(RowSums& r, int i, int j, int i1, const V3& n, const V3& F, double ai, double aj,
-                            double mri, double mrj, std::vector<Remote>& remote) {
-  (void)i;
+inline void World::add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri,
+                            double mrj, std::vector<Remote>& remote) {
   const V3 nxF = cross(n, F);
   r.fx += F.x; r.fy += F.y; r.fz += F.z;
   r.tx -= ai * nxF.x; r.ty -= ai * nxF.y; r.tz -= ai * nxF.z;
@@ -191,7 +190,7 @@ void World::pair_forces(int tid) {
       if constexpr (Rolling)
         rolling_torques(off_[static_cast<std::size_t>(i)], off_[static_cast<std::size_t>(j)], g.n, ai, aj, pab.mu_r, fn,
                         mri, mrj);
-      add_pair<Rolling>(sums, i, j, i1, g.n, F, ai, aj, mri, mrj, remote);
+      add_pair<Rolling>(sums, j, i1, g.n, F, ai, aj, mri, mrj, remote);
     }
     end_row<Rolling>(sums, i);
   }
@@ -278,14 +277,10 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     // operation by operation; `#pragma omp simd` would keep GCC 12 from it: its lane arrays for the
     // local structs have no vector type)
     kernel(B, P, n, dt);
-    if constexpr (Rolling) {  // the levers' lengths as one vectorised loop, the arithmetic of rolling_torques
-      const double mu_r = P.mu_r;
-      for (int c = 0; c < n; ++c) {
-        const double lix = B.oix[c] - B.ai[c] * B.nx[c], liy = B.oiy[c] - B.ai[c] * B.ny[c], liz = B.oiz[c] - B.ai[c] * B.nz[c];
-        const double ljx = B.ojx[c] + B.aj[c] * B.nx[c], ljy = B.ojy[c] + B.aj[c] * B.ny[c], ljz = B.ojz[c] + B.aj[c] * B.nz[c];
-        B.oix[c] = mu_r * B.fn[c] * std::sqrt(lix * lix + liy * liy + liz * liz);
-        B.ojx[c] = mu_r * B.fn[c] * std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
-      }
+    if constexpr (Rolling) {  // the rolling torques of the batch as one vectorised loop
+      for (int c = 0; c < n; ++c)
+        rolling_torques(V3{B.oix[c], B.oiy[c], B.oiz[c]}, V3{B.ojx[c], B.ojy[c], B.ojz[c]}, V3{B.nx[c], B.ny[c], B.nz[c]},
+                        B.ai[c], B.aj[c], P.mu_r, B.fn[c], B.oix[c], B.ojx[c]);
     }
     // (3) histories back; forces and torques added in entry order, as pair_forces adds them
     int c = 0;
@@ -295,7 +290,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
         double* h = ph + static_cast<std::size_t>(B.k[c]) * H;
         for (int q = 0; q < H; ++q) h[q] = B.h[q][c];
         if (B.ovf[c] > maxov) { maxov = B.ovf[c]; maxs = i; }
-        add_pair<Rolling>(sums, i, B.j[c], i1, V3{B.nx[c], B.ny[c], B.nz[c]}, V3{B.fx[c], B.fy[c], B.fz[c]}, B.ai[c],
+        add_pair<Rolling>(sums, B.j[c], i1, V3{B.nx[c], B.ny[c], B.nz[c]}, V3{B.fx[c], B.fy[c], B.fz[c]}, B.ai[c],
                           B.aj[c], B.oix[c], B.ojx[c], remote);
       }
       end_row<Rolling>(sums, i);

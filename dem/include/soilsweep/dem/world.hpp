@@ -265,8 +265,8 @@ class World {
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
   };
   template <bool Rolling>
-  void add_pair(RowSums& r, int i, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri,
-                double mrj, std::vector<Remote>& remote);
+  void add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri, double mrj,
+                std::vector<Remote>& remote);
   template <bool Rolling>
   void end_row(const RowSums& r, int i);
   template <bool Periodic, int H>
