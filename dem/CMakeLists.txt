@@ -9,6 +9,7 @@ target_include_directories(soilsweep_physics INTERFACE ${CMAKE_CURRENT_SOURCE_DI
 add_library(soilsweep_dem STATIC
   src/bed.cpp
   src/checkpoint.cpp
+  src/bed_file.cpp
   src/bevameter.cpp
   src/clump.cpp
   src/config.cpp

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -14,6 +13,7 @@
 #include "soilsweep/dem/bed.hpp"
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/dem/world.hpp"
+#include "bed_file.hpp"
 
 namespace soilsweep::dem {
 
@@ -307,34 +307,11 @@ struct Runner {
     w.sort_spatially();  // sorted where the settled bed is held, so that sorting a restored one changes nothing
   }
 
-  // A prepared bed: the World's state plus what the run had measured while preparing it (the
-  // measures, then the stage reports: count, and per stage its name and its numbers).
-  struct BedMeta {
-    double base_force_n, side_force_n, bed_mass_kg, fill_s, settle_s;
-    std::int64_t cost_sphere_steps, save_counter, vtk_counter, stages;
-  };
-  struct StageNumbers {
-    std::int64_t layer, steps, rest_stage, at_rest;
-    double sim_time_s, wall_s, mean_ke_j, floor_force_n, side_walls_force_n, bed_weight_n, balance, max_ov, p99_ov,
-        plate_lowest_z_m, withdraw_m;
-  };
-  static constexpr char kBedMagic[8] = {'S', 'S', 'W', 'B', 'E', 'D', '0', '3'};
-
+  // A prepared bed (bed_file.hpp): the measures and stage reports of its preparation, then the World's state.
   std::string snapshot() const {
     const BedMeta m{res.base_force_after_settle_n, res.side_walls_vertical_force_after_settle_n, res.bed_mass_kg,
-                    res.fill_s, res.settle_s, res.sphere_steps_reused + sphere_steps, save_counter, vtk_counter,
-                    static_cast<std::int64_t>(res.stages.size())};
-    std::string out(kBedMagic, sizeof kBedMagic);
-    out.append(reinterpret_cast<const char*>(&m), sizeof m);
-    for (const StageReport& r : res.stages) {
-      const StageNumbers n{r.layer, r.steps, r.rest_stage, r.at_rest, r.sim_time_s, r.wall_s, r.mean_ke_j,
-                           r.floor_force_n, r.side_walls_force_n, r.bed_weight_n, r.balance, r.max_overlap_fraction,
-                           r.p99_overlap_fraction, r.plate_lowest_z_m, r.withdraw_m};
-      const std::uint32_t len = static_cast<std::uint32_t>(r.name.size());
-      out.append(reinterpret_cast<const char*>(&len), sizeof len);
-      out += r.name;
-      out.append(reinterpret_cast<const char*>(&n), sizeof n);
-    }
+                    res.fill_s, res.settle_s, res.sphere_steps_reused + sphere_steps, save_counter, vtk_counter, 0};
+    std::string out = encode_bed_header(m, res.stages);
     std::string state;
     w.save_state(state);
     out += state;
@@ -343,42 +320,9 @@ struct Runner {
 
   void restore(const std::string& bytes, const std::string& key) {
     const std::string what = "bed checkpoint " + key.substr(0, 12);
-    if (bytes.size() < sizeof kBedMagic + sizeof(BedMeta) || bytes.compare(0, sizeof kBedMagic, kBedMagic, sizeof kBedMagic) != 0)
-      throw Error(what + ": not a soilsweep bed checkpoint (expected the SSWBED03 header)");
     BedMeta m;
-    std::size_t at = sizeof kBedMagic;
-    std::memcpy(&m, bytes.data() + at, sizeof m);
-    at += sizeof m;
     std::vector<StageReport> stages;
-    for (std::int64_t k = 0; k < m.stages; ++k) {
-      std::uint32_t len = 0;
-      if (bytes.size() < at + sizeof len) throw Error(what + ": truncated stage reports");
-      std::memcpy(&len, bytes.data() + at, sizeof len);
-      at += sizeof len;
-      StageNumbers n;
-      if (len > 64 || bytes.size() < at + len + sizeof n) throw Error(what + ": truncated stage reports");
-      StageReport r;
-      r.name.assign(bytes.data() + at, len);
-      at += len;
-      std::memcpy(&n, bytes.data() + at, sizeof n);
-      at += sizeof n;
-      r.layer = static_cast<int>(n.layer);
-      r.steps = n.steps;
-      r.rest_stage = n.rest_stage != 0;
-      r.at_rest = n.at_rest != 0;
-      r.sim_time_s = n.sim_time_s;
-      r.wall_s = n.wall_s;
-      r.mean_ke_j = n.mean_ke_j;
-      r.floor_force_n = n.floor_force_n;
-      r.side_walls_force_n = n.side_walls_force_n;
-      r.bed_weight_n = n.bed_weight_n;
-      r.balance = n.balance;
-      r.max_overlap_fraction = n.max_ov;
-      r.p99_overlap_fraction = n.p99_ov;
-      r.plate_lowest_z_m = n.plate_lowest_z_m;
-      r.withdraw_m = n.withdraw_m;
-      stages.push_back(std::move(r));
-    }
+    const std::size_t at = decode_bed_header(bytes, what, m, stages);
     w.load_state(bytes.substr(at), what);
     w.sort_spatially();  // a no-op for a bed held sorted (as this program holds them)
     res.stages = std::move(stages);
