@@ -9,6 +9,10 @@
 // friction x pull-off, shared by the 18 jobs of its grid row) apart from the job proper
 // (pre-compression + both penetrations). Machine: cores and load average are printed. --json writes the
 // same measurement for `soilsweep reproduce --paper-job FILE` (docs/reproduction.md's cost section).
+// --plate-precision mixed (an A/B of numerics.precision on one bed): the beds are those of the spec as
+// given (keys and preparation unchanged), the plate stages run in mixed precision from them (the
+// restored double bed's contact histories rounded to float once); a spec with numerics.precision:
+// MIXED instead prepares its own beds in mixed precision, under its own keys.
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -45,6 +49,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   std::vector<double> plates = {0.2, 0.4};
   int threads = 2;
+  bool plate_mixed = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) { std::fprintf(stderr, "paper_job: %s needs a value\n", a.c_str()); return 2; }
@@ -54,6 +59,10 @@ int main(int argc, char** argv) {
     else if (a == "--threads") threads = std::atoi(v.c_str());
     else if (a == "--beds") beds = v;
     else if (a == "--json") json_path = v;
+    else if (a == "--plate-precision") {
+      if (v != "double" && v != "mixed") { std::fprintf(stderr, "paper_job: --plate-precision must be double or mixed\n"); return 2; }
+      plate_mixed = v == "mixed";
+    }
     else if (a == "--plates") {
       plates.clear();
       std::stringstream ss(v);
@@ -69,6 +78,7 @@ int main(int argc, char** argv) {
     std::printf("paper-job: preset %s, %u cores, %d threads, load %s, bed library %s\n", preset.c_str(),
                 std::thread::hardware_concurrency(), threads, load_average().c_str(), beds.c_str());
     for (const auto& s : sets) std::printf("  --set %s\n", s.c_str());
+    if (plate_mixed) std::printf("  --plate-precision mixed (the beds as prepared; the plate stages in mixed precision)\n");
     double job_wall = 0, library_wall = 0, job_ss = 0, library_ss = 0;
     nlohmann::ordered_json doc, jplates = nlohmann::ordered_json::array(), jstages = nlohmann::ordered_json::array();
     const std::time_t now = std::time(nullptr);
@@ -82,6 +92,7 @@ int main(int argc, char** argv) {
     doc["cores"] = std::thread::hardware_concurrency();
     doc["threads"] = threads;
     doc["load_at_start"] = load_average();
+    if (plate_mixed) doc["plate_precision"] = "mixed";
     double library_bed_s = NAN, precompression_s = NAN;
     // written after every plate (a run stopped after the first keeps what it measured); "complete"
     // once every plate ran
@@ -105,6 +116,13 @@ int main(int argc, char** argv) {
       spec::validate(s, "paper_job");
       dem::Config c = worker::to_dem_config(s);
       const spec::BedKeys k = spec::bed_keys(s, threads, dem::engine_version());
+      if (plate_mixed) {  // only from a bed the library holds (a bed made here would be mixed under a double key)
+        std::string bytes;
+        if (!library.load(k.precompressed, bytes))
+          throw std::runtime_error("--plate-precision mixed needs the pre-compressed bed in " + beds +
+                                   " (run paper_job once without it first)");
+        c.numerics.precision = dem::Precision::Mixed;
+      }
       dem::BedReuse reuse;
       reuse.store = &library;
       reuse.settled_key = k.settled;

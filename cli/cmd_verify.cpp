@@ -1,4 +1,4 @@
-// soilsweep verify [--threads N] [--case K]
+// soilsweep verify [--threads N] [--case K] [--precision double|mixed]
 // Runs the DEM engine's canonical verification cases and prints measured value, analytic value,
 // relative error and tolerance for each; exits non-zero when any check fails.
 #include <cstdio>
@@ -14,19 +14,21 @@ namespace {
 struct VerifyArgs {
   int threads = 1;
   int only = 0;
+  std::string precision = "double";
 };
 
 std::vector<dem::Check> run_cases(const VerifyArgs& a) {
+  const dem::Precision p = a.precision == "mixed" ? dem::Precision::Mixed : dem::Precision::Double;
   switch (a.only) {
-    case 1: return dem::verify_sphere_sphere_impact();
-    case 2: return dem::verify_sphere_wall_impact();
-    case 3: return dem::verify_eepa_loop();
-    case 4: return dem::verify_inclined_clump();
-    case 5: return dem::verify_rolling_friction();
-    case 6: return dem::verify_energy_conservation(a.threads);
+    case 1: return dem::verify_sphere_sphere_impact(p);
+    case 2: return dem::verify_sphere_wall_impact(p);
+    case 3: return dem::verify_eepa_loop(p);
+    case 4: return dem::verify_inclined_clump(p);
+    case 5: return dem::verify_rolling_friction(p);
+    case 6: return dem::verify_energy_conservation(a.threads, p);
     case 7: return dem::verify_clump_mass_properties();
-    case 8: return dem::verify_bed_at_rest(a.threads);
-    default: return dem::verify_all(a.threads);
+    case 8: return dem::verify_bed_at_rest(a.threads, p);
+    default: return dem::verify_all(a.threads, p);
   }
 }
 
@@ -37,8 +39,11 @@ void register_verify(CLI::App& app) {
   auto* cmd = app.add_subcommand("verify", "Run the DEM engine's verification cases against analytic values");
   cmd->add_option("--threads", a->threads, "OpenMP threads for the multi-particle cases")->check(CLI::Range(1, 1024));
   cmd->add_option("--case", a->only, "Run only case K (1..8)")->check(CLI::Range(1, 8));
+  cmd->add_option("--precision", a->precision, "Engine storage precision (numerics.precision): double or mixed")
+      ->check(CLI::IsMember({"double", "mixed"}));
   cmd->callback([a] {
     const auto checks = run_cases(*a);
+    if (a->precision == "mixed") std::printf("precision: mixed (the contact history stored in float)\n");
     int failed = 0;
     std::string last;
     for (const auto& c : checks) {

@@ -4,7 +4,10 @@
 //   speed_m_s fraction seed dt_s k n k_se n_se r2 porosity porosity_se inertial_number p_end_pa
 //   sinkage_m spheres steps sphere_steps wall_s diameter_m penetration_sphere_steps
 //   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T] [--fixed-bed DIR]
-//                 [--preset NAME] [--diameter D]
+//                 [--preset NAME] [--diameter D] [--precision double|mixed]
+// --precision (numerics.precision): with --fixed-bed, the plate stage only, from the fixed bed prepared
+// in double (which must exist: a double run prepares it), so the A/B is the precision's alone; without
+// it, the whole run.
 // --preset: the preset to scale (default coarse); --diameter: the plate diameter in m after scaling
 // (default: the preset's, scaled). The fixed bed does not depend on the plate, so two plates share it.
 // --fixed-bed DIR: the bed (fill, settle, pre-compression) is prepared once at 6 % of the Rayleigh
@@ -66,6 +69,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::string fixed_bed, preset = "coarse";
   double diameter = 0;
+  bool mixed = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -77,6 +81,13 @@ int main(int argc, char** argv) {
     else if (k == "--fixed-bed") fixed_bed = v;
     else if (k == "--preset") preset = v;
     else if (k == "--diameter") diameter = std::atof(v);
+    else if (k == "--precision") {
+      if (std::string(v) != "double" && std::string(v) != "mixed") {
+        std::fprintf(stderr, "speedup_study: --precision must be double or mixed (got %s)\n", v);
+        return 2;
+      }
+      mixed = std::string(v) == "mixed";
+    }
     else { std::fprintf(stderr, "speedup_study: unknown option %s\n", k.c_str()); return 2; }
   }
   try {
@@ -110,7 +121,12 @@ int main(int argc, char** argv) {
       reuse.settled_key = key + "-settled";
       reuse.precompressed_key = c.bed.precompression_m > 0 ? key + "-precompressed" : "";
       ctl.beds = &reuse;
+      std::string bytes;
+      if (mixed && !store->load(reuse.precompressed_key.empty() ? reuse.settled_key : reuse.precompressed_key, bytes))
+        throw std::runtime_error("--precision mixed with --fixed-bed needs the fixed bed in " + fixed_bed +
+                                 " (prepared by a double run of the same preset, seed, scale and threads)");
     }
+    if (mixed) c.numerics.precision = dem::Precision::Mixed;
     const dem::Result r = dem::run_bevameter(c, ctl);
     std::vector<double> z, p;
     double zmax = 0;

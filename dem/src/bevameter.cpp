@@ -403,12 +403,13 @@ Result run_bevameter(const Config& cfg_in, const Control& ctl) {
   ws.max_overlap_fraction = cfg.numerics.max_overlap_fraction;
   ws.max_speed = cfg.numerics.max_speed_m_s;
   ws.resort_rebuilds = 20;  // issue 22: keep the memory order spatial as the bed moves
+  ws.precision = cfg.numerics.precision;
   World w(ws);
   w.set_wall_material(cfg.wall);
   Runner run(cfg, ctl, w, res);
   run.save_steps = std::max<std::int64_t>(1, std::llround(cfg.bevameter.save_interval_s / dt));
-  spdlog::info("dt = {:.4g} s (stability limit {:.4g} s), skin {:.4g} m, {} thread(s)", dt, max_stable_time_step(cfg),
-               ws.skin, w.settings().threads);
+  spdlog::info("dt = {:.4g} s (stability limit {:.4g} s), skin {:.4g} m, {} thread(s){}", dt, max_stable_time_step(cfg),
+               ws.skin, w.settings().threads, ws.precision == Precision::Mixed ? ", mixed precision (float contact history)" : "");
 
   const double Lx = cfg.bed.box_length_x_m, Ly = cfg.bed.box_length_y_m;
   Geometry g;

@@ -51,6 +51,7 @@ struct Reader {
   const char* p;
   const char* end;
   const std::string& what;
+  bool mixed_file = false;  // the file's contact histories are float (the header's law word)
   [[noreturn]] void bad(const std::string& why) const { throw Error(what + ": checkpoint " + why); }
   template <class T>
   void pod(T& v) {
@@ -75,6 +76,28 @@ struct GeometryMotion {
   std::uint8_t active;
 };
 
+// A contact history as it is stored (double, or float in mixed precision; the header's law word says
+// which). A file of the other precision is converted as it is read: a double bed restored into a mixed
+// run rounds each history value to float once; a mixed bed into a double run widens them exactly.
+void hist(Writer& io, ContactHistory& h) {
+  if (h.mixed()) io.vec(h.floats());
+  else io.vec(h.doubles());
+}
+void hist(Reader& io, ContactHistory& h) {
+  if (io.mixed_file == h.mixed()) {
+    if (h.mixed()) io.vec(h.floats());
+    else io.vec(h.doubles());
+    return;
+  }
+  std::vector<double> d;
+  std::vector<float> f;
+  if (io.mixed_file) io.vec(f);
+  else io.vec(d);
+  const std::size_t n = io.mixed_file ? f.size() : d.size();
+  h.assign_zero(n);
+  for (std::size_t k = 0; k < n; ++k) h.put(k, io.mixed_file ? static_cast<double>(f[k]) : d[k]);
+}
+
 }  // namespace
 
 // The arrays of the state, in file order: one list for writing and reading.
@@ -88,8 +111,8 @@ void World::visit_arrays(IO& io) {
   io.pod(next_id_);
   io.pod(sorted_at_rebuild_);
   io.vec(pos_); io.vec(kin_); io.vec(off_); io.vec(smat_); io.vec(xbuild_); io.vec(sbody_);
-  io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); io.vec(ph_);
-  io.vec(wi_); io.vec(wg_); io.vec(wact_); io.vec(wh_);
+  io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); hist(io, ph_);
+  io.vec(wi_); io.vec(wg_); io.vec(wact_); hist(io, wh_);
   io.vec(row_split_); io.vec(wall_split_);
 }
 
@@ -100,7 +123,7 @@ void World::save_state(std::string& out) const {
   w.pod(static_cast<std::uint64_t>(tmpls_.size()));
   w.pod(static_cast<std::uint64_t>(geoms_.size()));
   w.pod(s_.dt);
-  w.pod(static_cast<std::int32_t>(s_.law));
+  w.pod(law_word());
   w.pod(static_cast<std::int32_t>(requested_threads_));
   w.pod(static_cast<std::int32_t>(threads_now_));
   std::vector<GeometryMotion> gm;
@@ -138,8 +161,9 @@ void World::load_state(const std::string& in, const std::string& what) {
     r.bad("was written for " + std::to_string(nm) + " materials, " + std::to_string(nt) + " templates, " +
           std::to_string(ng) + " geometries; this world has " + std::to_string(mats_.size()) + ", " +
           std::to_string(tmpls_.size()) + ", " + std::to_string(geoms_.size()));
-  if (dt != s_.dt || law != static_cast<std::int32_t>(s_.law) || req != requested_threads_)
+  if (dt != s_.dt || (law & 255) != (law_word() & 255) || req != requested_threads_)
     r.bad("was written with another time step, contact law or thread count");
+  r.mixed_file = (law & 256) != 0;
   std::vector<GeometryMotion> gm;
   r.vec(gm);
   if (gm.size() != geoms_.size()) r.bad("geometry count differs");

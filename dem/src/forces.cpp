@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/dem/world.hpp"
@@ -64,7 +65,7 @@ inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
 // The distance test of pair-list entry k (spheres a and b, periodic image shifts shx/shy): true and
 // the separation vector a - b and its square when they touch (the contact is marked active); false
 // when apart, and a contact that was active ends with its history (PHYSICS.md 3.5, 14#9).
-template <bool Periodic, int H>
+template <bool Periodic, int H, class HT>
 [[gnu::always_inline]] inline bool World::touching(const SpherePos& a, const SpherePos& b, int k, const double* shx,
                                                    const double* shy, double& dx, double& dy, double& dz, double& d2) {
   dx = a.x - b.x;
@@ -81,7 +82,7 @@ template <bool Periodic, int H>
   if (d2 >= rs * rs) {
     if (pact_[uk]) {
       pact_[uk] = 0;
-      double* h = ph_.data() + uk * H;
+      HT* h = ph_.data<HT>() + uk * H;
       for (int q = 0; q < H; ++q) h[q] = 0;
     }
     return false;
@@ -125,7 +126,7 @@ inline void World::end_row(const RowSums& r, int i) {
   if constexpr (Rolling) accm_[static_cast<std::size_t>(i)] += r.mr;
 }
 
-template <ContactLaw L, bool Periodic, bool Rolling>
+template <ContactLaw L, bool Periodic, bool Rolling, class HT>
 void World::pair_forces(int tid) {
   constexpr int H = history_size<L>();
   SphereAcc* acc = acc_.data();
@@ -135,7 +136,7 @@ void World::pair_forces(int tid) {
   const SphereKin* kin = kin_.data();
   const std::uint8_t* smat = smat_.data();
   const int* pj = pj_.data();
-  double* ph = ph_.data();
+  HT* ph = ph_.data<HT>();
   const PairParams* pp = pp_.data();
   const std::size_t nm = mats_.size();
   const double dt = s_.dt;
@@ -165,9 +166,13 @@ void World::pair_forces(int tid) {
       __builtin_prefetch(&acc[jp], 1);
       const SpherePos& b = pos[j];
       double dx, dy, dz, d2;
-      if (!touching<Periodic, H>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
+      if (!touching<Periodic, H, HT>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
       const double rs = a.r + b.r;
-      double* h = ph + static_cast<std::size_t>(k) * H;
+      HT* hs = ph + static_cast<std::size_t>(k) * H;
+      double hd[5];  // mixed precision: the contact law runs on the history widened to double
+      double* h = hd;
+      if constexpr (std::is_same_v<HT, double>) h = hs;
+      else for (int q = 0; q < H; ++q) hd[q] = hs[q];
       ++ncont;
       const SphereKin& kb = kin[j];
       const double dist = std::sqrt(d2), inv = 1.0 / dist;
@@ -184,6 +189,8 @@ void World::pair_forces(int tid) {
       V3 F;
       const PairParams& pab = pa[static_cast<std::size_t>(smat[j])];
       const double fn = contact_force<L>(pab, h, g, dt, F);
+      if constexpr (!std::is_same_v<HT, double>)
+        for (int q = 0; q < H; ++q) hs[q] = static_cast<HT>(hd[q]);
       const double ovf = g.delta / std::min(a.r, b.r);
       if (ovf > maxov) { maxov = ovf; maxs = i; }
       double mri = 0, mrj = 0;
@@ -205,7 +212,7 @@ void World::pair_forces(int tid) {
 // contact law of every batched entry in one loop over arrays, which the compiler vectorises (the
 // material is uniform: one parameter set); (3) the accumulation, entry by entry in list order, the
 // same additions as pair_forces: the results are bit-identical to it.
-template <ContactLaw L, bool Periodic, bool Rolling>
+template <ContactLaw L, bool Periodic, bool Rolling, class HT>
 SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn kernel) {
   constexpr int H = history_size<L>();
   std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
@@ -216,7 +223,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   const V3* off = off_.data();
   const int* pj = pj_.data();
   const int* row = row_.data();
-  double* ph = ph_.data();
+  HT* ph = ph_.data<HT>();
   const PairParams P = pp_[0];
   const double dt = s_.dt;
   double shx[25], shy[25];
@@ -243,7 +250,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
         __builtin_prefetch(&kin[jp]);
         const SpherePos& b = pos[j];
         double dx, dy, dz, d2;
-        if (!touching<Periodic, H>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
+        if (!touching<Periodic, H, HT>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
         B.k[n] = k; B.i[n] = ie; B.j[n] = j;
         B.dx[n] = dx; B.dy[n] = dy; B.dz[n] = dz; B.d2[n] = d2; B.ri[n] = a.r; B.rj[n] = b.r;
         ++n;
@@ -270,7 +277,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
       B.vx[c] = ka.vx - kb.vx; B.vy[c] = ka.vy - kb.vy; B.vz[c] = ka.vz - kb.vz;
       B.wix[c] = ka.wx; B.wiy[c] = ka.wy; B.wiz[c] = ka.wz;
       B.wjx[c] = kb.wx; B.wjy[c] = kb.wy; B.wjz[c] = kb.wz;
-      const double* h = ph + static_cast<std::size_t>(B.k[c]) * H;
+      const HT* h = ph + static_cast<std::size_t>(B.k[c]) * H;
       for (int q = 0; q < H; ++q) B.h[q][c] = h[q];
     }
     // (2) the contact law, vectorised over the batch by the compiler (the arithmetic of pair_forces,
@@ -287,8 +294,8 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     for (int i = ib; i < ie; ++i) {
       RowSums sums;
       for (; c < n && B.i[c] == i; ++c) {
-        double* h = ph + static_cast<std::size_t>(B.k[c]) * H;
-        for (int q = 0; q < H; ++q) h[q] = B.h[q][c];
+        HT* h = ph + static_cast<std::size_t>(B.k[c]) * H;
+        for (int q = 0; q < H; ++q) h[q] = static_cast<HT>(B.h[q][c]);
         if (B.ovf[c] > maxov) { maxov = B.ovf[c]; maxs = i; }
         add_pair<Rolling>(sums, B.j[c], i1, V3{B.nx[c], B.ny[c], B.nz[c]}, V3{B.fx[c], B.fy[c], B.fz[c]}, B.ai[c],
                           B.aj[c], B.oix[c], B.ojx[c], remote);
@@ -302,7 +309,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   tcont_[static_cast<std::size_t>(tid)] = ncont;
 }
 
-template <ContactLaw L, bool Rolling>
+template <ContactLaw L, bool Rolling, class HT>
 void World::wall_forces(int tid) {
   constexpr int H = history_size<L>();
   SphereAcc* acc = acc_.data();
@@ -317,7 +324,10 @@ void World::wall_forces(int tid) {
     const auto uk = static_cast<std::size_t>(k);
     const int i = wi_[uk];
     const Geometry& G = geoms_[wg_[uk]];
-    double* h = wh_.data() + uk * H;
+    HT* hs = wh_.data<HT>() + uk * H;
+    double hd[5];
+    double* h = hd;
+    if constexpr (std::is_same_v<HT, double>) h = hs;
     const SpherePos& a = pos_[static_cast<std::size_t>(i)];
     const V3 x{a.x, a.y, a.z};
     V3 n, c;
@@ -325,12 +335,14 @@ void World::wall_forces(int tid) {
     if (!(delta > 0) || !G.active) {
       if (wact_[uk]) {
         wact_[uk] = 0;
-        for (int q = 0; q < H; ++q) h[q] = 0;
+        for (int q = 0; q < H; ++q) hs[q] = 0;
       }
       continue;
     }
     wact_[uk] = 1;
     ++ncont;
+    if constexpr (!std::is_same_v<HT, double>)
+      for (int q = 0; q < H; ++q) hd[q] = hs[q];
     ContactGeom g;
     g.n = n;
     g.delta = delta;
@@ -344,6 +356,8 @@ void World::wall_forces(int tid) {
     V3 F;
     const PairParams& p = wp_[static_cast<std::size_t>(smat_[static_cast<std::size_t>(i)])];
     const double fn = contact_force<L>(p, h, g, dt, F);
+    if constexpr (!std::is_same_v<HT, double>)
+      for (int q = 0; q < H; ++q) hs[q] = static_cast<HT>(hd[q]);
     const double ovf = delta / a.r;
     if (ovf > maxov) { maxov = ovf; maxs = i; }
     const V3 t = cross(arm, F);
@@ -360,6 +374,33 @@ void World::wall_forces(int tid) {
 }
 
 bool World::batching_supported() { return batching_pays(); }
+
+// One thread's pair and wall loops, the instantiation chosen once per step (law, periodic images,
+// rolling friction, history storage).
+template <class HT>
+void World::force_loops(int t, ContactLawsFn kernel, bool periodic, bool rolling) {
+  if (kernel && s_.law == ContactLaw::Eepa) {
+    constexpr ContactLaw E = ContactLaw::Eepa;
+    if (periodic) rolling ? pair_forces_batched<E, true, true, HT>(t, kernel) : pair_forces_batched<E, true, false, HT>(t, kernel);
+    else rolling ? pair_forces_batched<E, false, true, HT>(t, kernel) : pair_forces_batched<E, false, false, HT>(t, kernel);
+    rolling ? wall_forces<E, true, HT>(t) : wall_forces<E, false, HT>(t);
+  } else if (kernel) {
+    constexpr ContactLaw M = ContactLaw::HertzMindlin;
+    if (periodic) rolling ? pair_forces_batched<M, true, true, HT>(t, kernel) : pair_forces_batched<M, true, false, HT>(t, kernel);
+    else rolling ? pair_forces_batched<M, false, true, HT>(t, kernel) : pair_forces_batched<M, false, false, HT>(t, kernel);
+    rolling ? wall_forces<M, true, HT>(t) : wall_forces<M, false, HT>(t);
+  } else if (s_.law == ContactLaw::Eepa) {
+    constexpr ContactLaw E = ContactLaw::Eepa;
+    if (periodic) rolling ? pair_forces<E, true, true, HT>(t) : pair_forces<E, true, false, HT>(t);
+    else rolling ? pair_forces<E, false, true, HT>(t) : pair_forces<E, false, false, HT>(t);
+    rolling ? wall_forces<E, true, HT>(t) : wall_forces<E, false, HT>(t);
+  } else {
+    constexpr ContactLaw M = ContactLaw::HertzMindlin;
+    if (periodic) rolling ? pair_forces<M, true, true, HT>(t) : pair_forces<M, true, false, HT>(t);
+    else rolling ? pair_forces<M, false, true, HT>(t) : pair_forces<M, false, false, HT>(t);
+    rolling ? wall_forces<M, true, HT>(t) : wall_forces<M, false, HT>(t);
+  }
+}
 
 void World::compute_forces() {
   if (params_dirty_) update_params();
@@ -399,25 +440,8 @@ void World::compute_forces() {
         if (rolling) accm_[static_cast<std::size_t>(s)] = 0;
       }
     }
-    if (kernel && s_.law == ContactLaw::Eepa) {
-      constexpr ContactLaw E = ContactLaw::Eepa;
-      if (periodic) rolling ? pair_forces_batched<E, true, true>(t, kernel) : pair_forces_batched<E, true, false>(t, kernel);
-      else rolling ? pair_forces_batched<E, false, true>(t, kernel) : pair_forces_batched<E, false, false>(t, kernel);
-      rolling ? wall_forces<E, true>(t) : wall_forces<E, false>(t);
-    } else if (kernel) {
-      constexpr ContactLaw M = ContactLaw::HertzMindlin;
-      if (periodic) rolling ? pair_forces_batched<M, true, true>(t, kernel) : pair_forces_batched<M, true, false>(t, kernel);
-      else rolling ? pair_forces_batched<M, false, true>(t, kernel) : pair_forces_batched<M, false, false>(t, kernel);
-      rolling ? wall_forces<M, true>(t) : wall_forces<M, false>(t);
-    } else if (s_.law == ContactLaw::Eepa) {
-      if (periodic) rolling ? pair_forces<ContactLaw::Eepa, true, true>(t) : pair_forces<ContactLaw::Eepa, true, false>(t);
-      else rolling ? pair_forces<ContactLaw::Eepa, false, true>(t) : pair_forces<ContactLaw::Eepa, false, false>(t);
-      rolling ? wall_forces<ContactLaw::Eepa, true>(t) : wall_forces<ContactLaw::Eepa, false>(t);
-    } else {
-      if (periodic) rolling ? pair_forces<ContactLaw::HertzMindlin, true, true>(t) : pair_forces<ContactLaw::HertzMindlin, true, false>(t);
-      else rolling ? pair_forces<ContactLaw::HertzMindlin, false, true>(t) : pair_forces<ContactLaw::HertzMindlin, false, false>(t);
-      rolling ? wall_forces<ContactLaw::HertzMindlin, true>(t) : wall_forces<ContactLaw::HertzMindlin, false>(t);
-    }
+    if (ph_.mixed()) force_loops<float>(t, kernel, periodic, rolling);
+    else force_loops<double>(t, kernel, periodic, rolling);
     if (T > 1) {  // the earlier threads' contributions to this thread's spheres, in thread and entry order
 #pragma omp barrier
       const int i0 = row_split_[static_cast<std::size_t>(t)], i1 = row_split_[static_cast<std::size_t>(t) + 1];

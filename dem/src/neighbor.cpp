@@ -62,8 +62,8 @@ void World::build_lists() {
     }
   }
   // history of the current lists becomes the "old" side of the transfer
-  std::swap(orow_, row_); std::swap(opj_, pj_); std::swap(opact_, pact_); std::swap(oph_, ph_);
-  std::swap(owi_, wi_); std::swap(owg_, wg_); std::swap(owact_, wact_); std::swap(owh_, wh_);
+  std::swap(orow_, row_); std::swap(opj_, pj_); std::swap(opact_, pact_); oph_.swap(ph_);
+  std::swap(owi_, wi_); std::swap(owg_, wg_); std::swap(owact_, wact_); owh_.swap(wh_);
   const int H = s_.law == ContactLaw::Eepa ? 5 : 3;
   threads_now_ = static_cast<int>(std::clamp<std::size_t>(ns / kSpheresPerThread, 1, static_cast<std::size_t>(requested_threads_)));
   const int T = nthreads();
@@ -202,7 +202,7 @@ void World::build_lists() {
     }
   }
   pact_.assign(np, 0);
-  ph_.assign(np * static_cast<std::size_t>(H), 0.0);
+  ph_.assign_zero(np * static_cast<std::size_t>(H));
 
   // ---- wall list, sorted by (sphere, geometry) -----------------------------------------------
   wi_.clear(); wg_.clear();
@@ -217,7 +217,7 @@ void World::build_lists() {
     }
   }
   wact_.assign(wi_.size(), 0);
-  wh_.assign(wi_.size() * static_cast<std::size_t>(H), 0.0);
+  wh_.assign_zero(wi_.size() * static_cast<std::size_t>(H));
 
   transfer_history();
 
@@ -264,8 +264,8 @@ void World::transfer_history() {
       if (opact_[static_cast<std::size_t>(a)]) {
         pact_[static_cast<std::size_t>(b)] = 1;
         for (int h = 0; h < H; ++h)
-          ph_[static_cast<std::size_t>(b) * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)] =
-              oph_[static_cast<std::size_t>(a) * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)];
+          ph_.put(static_cast<std::size_t>(b) * static_cast<std::size_t>(H) + static_cast<std::size_t>(h),
+                  oph_.get(static_cast<std::size_t>(a) * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)));
       }
       ++a; ++b;
     }
@@ -279,7 +279,7 @@ void World::transfer_history() {
     if (owact_[a]) {
       wact_[b] = 1;
       for (int h = 0; h < H; ++h)
-        wh_[b * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)] = owh_[a * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)];
+        wh_.put(b * static_cast<std::size_t>(H) + static_cast<std::size_t>(h), owh_.get(a * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)));
     }
     ++a; ++b;
   }
@@ -305,13 +305,15 @@ void World::remap_spheres(const std::vector<int>& o2n, std::size_t new_count) {
   std::sort(e.begin(), e.end(), [](const E& x, const E& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
   std::vector<int> nrow_(new_count + 1, 0), npj(e.size());
   std::vector<std::uint8_t> nact(e.size(), 1);
-  std::vector<double> nph(e.size() * uH);
+  ContactHistory nph;
+  nph.set_precision(s_.precision);
+  nph.assign_zero(e.size() * uH);
   for (std::size_t k = 0; k < e.size(); ++k) {
     ++nrow_[static_cast<std::size_t>(e[k].i) + 1];
     npj[k] = e[k].j;
     // swapping i and j flips the sign of n: the tangential spring flips too
     const double sgn = e[k].swapped ? -1.0 : 1.0;
-    for (std::size_t h = 0; h < uH; ++h) nph[k * uH + h] = ph_[e[k].src * uH + h] * (h < 3 ? sgn : 1.0);
+    for (std::size_t h = 0; h < uH; ++h) nph.put(k * uH + h, ph_.get(e[k].src * uH + h) * (h < 3 ? sgn : 1.0));
   }
   for (std::size_t i = 0; i < new_count; ++i) nrow_[i + 1] += nrow_[i];
   row_ = std::move(nrow_); pj_ = std::move(npj); pact_ = std::move(nact); ph_ = std::move(nph);
@@ -326,10 +328,12 @@ void World::remap_spheres(const std::vector<int>& o2n, std::size_t new_count) {
   std::sort(w.begin(), w.end(), [](const W& x, const W& y) { return x.i != y.i ? x.i < y.i : x.g < y.g; });
   std::vector<int> nwi(w.size());
   std::vector<std::uint8_t> nwg(w.size()), nwa(w.size(), 1);
-  std::vector<double> nwh(w.size() * uH);
+  ContactHistory nwh;
+  nwh.set_precision(s_.precision);
+  nwh.assign_zero(w.size() * uH);
   for (std::size_t k = 0; k < w.size(); ++k) {
     nwi[k] = w[k].i; nwg[k] = w[k].g;
-    for (std::size_t h = 0; h < uH; ++h) nwh[k * uH + h] = wh_[w[k].src * uH + h];
+    for (std::size_t h = 0; h < uH; ++h) nwh.put(k * uH + h, wh_.get(w[k].src * uH + h));
   }
   wi_ = std::move(nwi); wg_ = std::move(nwg); wact_ = std::move(nwa); wh_ = std::move(nwh);
   need_rebuild_ = true;

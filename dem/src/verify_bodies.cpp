@@ -35,8 +35,9 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
 
 // A triple clump lying on a plane inclined by theta (axis down the slope); returns the mean
 // acceleration along the slope over [0.05, 0.25] s.
-double incline_acceleration(double theta, double mu) {
+double incline_acceleration(double theta, double mu, Precision pr) {
   WorldSettings ws;
+  ws.precision = pr;
   ws.dt = 2e-5;
   ws.gravity = {0, 0, -kG};
   ws.skin = 0.001;
@@ -64,24 +65,25 @@ double incline_acceleration(double theta, double mu) {
 
 }  // namespace
 
-std::vector<Check> verify_inclined_clump() {
+std::vector<Check> verify_inclined_clump(Precision pr) {
   const std::string name = "4 clump on an inclined wall";
   const double mu = 0.5;
   std::vector<Check> out;
   const double th_stick = std::atan(0.8 * mu), th_slide = std::atan(1.6 * mu);
-  const double a_stick = incline_acceleration(th_stick, mu);
+  const double a_stick = incline_acceleration(th_stick, mu, pr);
   out.push_back(make_check(name, "acceleration below tan = mu (tan = 0.8 mu) [m/s^2]", a_stick, 0, 0.02,
                            "sticks: relative to g sin(angle)", kG * std::sin(th_stick)));
-  const double a_slide = incline_acceleration(th_slide, mu);
+  const double a_slide = incline_acceleration(th_slide, mu, pr);
   out.push_back(make_check(name, "acceleration above tan = mu (tan = 1.6 mu) [m/s^2]", a_slide,
                            kG * (std::sin(th_slide) - mu * std::cos(th_slide)), 0.02, "g (sin - mu cos)"));
   return out;
 }
 
-std::vector<Check> verify_rolling_friction() {
+std::vector<Check> verify_rolling_friction(Precision pr) {
   const std::string name = "5 sphere rolling with rolling friction";
   const double r = 0.01, mu_r = 0.05, v0 = 0.3;
   WorldSettings ws;
+  ws.precision = pr;
   ws.dt = 2e-5;
   ws.gravity = {0, 0, -kG};
   ws.skin = 0.001;
@@ -118,9 +120,10 @@ std::vector<Check> verify_rolling_friction() {
   return out;
 }
 
-std::vector<Check> verify_energy_conservation(int threads) {
+std::vector<Check> verify_energy_conservation(int threads, Precision pr) {
   const std::string name = "6 elastic collisions in a closed box";
   WorldSettings ws;
+  ws.precision = pr;
   ws.gravity = {0, 0, 0};
   ws.skin = 0.001;
   ws.threads = threads;
@@ -160,9 +163,10 @@ std::vector<Check> verify_energy_conservation(int threads) {
   return out;
 }
 
-std::vector<Check> verify_bed_at_rest(int threads) {
+std::vector<Check> verify_bed_at_rest(int threads, Precision pr) {
   const std::string name = "8 settled bed: weight on base and side walls";
   WorldSettings ws;
+  ws.precision = pr;
   ws.gravity = {0, 0, -kG};
   ws.skin = 0.001;
   ws.threads = threads;
@@ -213,17 +217,17 @@ std::vector<Check> verify_bed_at_rest(int threads) {
   return out;
 }
 
-std::vector<Check> verify_all(int threads) {
+std::vector<Check> verify_all(int threads, Precision pr) {
   std::vector<Check> all;
   auto add = [&](std::vector<Check> v) { all.insert(all.end(), v.begin(), v.end()); };
-  add(verify_sphere_sphere_impact());
-  add(verify_sphere_wall_impact());
-  add(verify_eepa_loop());
-  add(verify_inclined_clump());
-  add(verify_rolling_friction());
-  add(verify_energy_conservation(threads));
+  add(verify_sphere_sphere_impact(pr));
+  add(verify_sphere_wall_impact(pr));
+  add(verify_eepa_loop(pr));
+  add(verify_inclined_clump(pr));
+  add(verify_rolling_friction(pr));
+  add(verify_energy_conservation(threads, pr));
   add(verify_clump_mass_properties());
-  add(verify_bed_at_rest(threads));
+  add(verify_bed_at_rest(threads, pr));
   return all;
 }
 

@@ -51,8 +51,9 @@ struct Impact {
 };
 
 // Two spheres (or one sphere and the floor) approaching at relative speed v, no gravity.
-Impact run_impact(double e, bool wall, double v, double dt) {
+Impact run_impact(double e, bool wall, double v, double dt, Precision pr) {
   WorldSettings ws;
+  ws.precision = pr;
   ws.dt = dt;
   ws.gravity = {0, 0, 0};
   ws.skin = 0.002;
@@ -89,7 +90,7 @@ Impact run_impact(double e, bool wall, double v, double dt) {
   return out;
 }
 
-std::vector<Check> impact_checks(bool wall) {
+std::vector<Check> impact_checks(bool wall, Precision pr) {
   const std::string name = wall ? "2 sphere-wall Hertz impact" : "1 sphere-sphere Hertz impact";
   const Material m = hm_material(0.5);
   const double r = 0.01, mass = 2500 * 4.0 / 3.0 * M_PI * r * r * r, E = young(m), nu = m.poisson_ratio;
@@ -97,10 +98,10 @@ std::vector<Check> impact_checks(bool wall) {
   const double rstar = wall ? r : r / 2, mstar = wall ? mass : mass / 2, v = 1.0;
   const double tc = hertz_duration(mstar, rstar, estar, v), dt = tc / 1000;
   std::vector<Check> out;
-  const Impact d = run_impact(0.5, wall, v, dt);
+  const Impact d = run_impact(0.5, wall, v, dt, pr);
   out.push_back(make_check(name, "coefficient of restitution (e = 0.5)", d.cor, 0.5, 0.02,
                            "rebound / approach speed, EDEM HM damping"));
-  const Impact el = run_impact(1.0, wall, v, dt);
+  const Impact el = run_impact(1.0, wall, v, dt, pr);
   out.push_back(make_check(name, "contact duration, elastic [s]", el.duration, tc, 0.03,
                            "2.87 (m*^2 / (R* E*^2 v))^(1/5), v = 1 m/s"));
   out.push_back(make_check(name, "coefficient of restitution (e = 1)", el.cor, 1.0, 0.02, "elastic: no loss"));
@@ -109,10 +110,10 @@ std::vector<Check> impact_checks(bool wall) {
 
 }  // namespace
 
-std::vector<Check> verify_sphere_sphere_impact() { return impact_checks(false); }
-std::vector<Check> verify_sphere_wall_impact() { return impact_checks(true); }
+std::vector<Check> verify_sphere_sphere_impact(Precision pr) { return impact_checks(false, pr); }
+std::vector<Check> verify_sphere_wall_impact(Precision pr) { return impact_checks(true, pr); }
 
-std::vector<Check> verify_eepa_loop() {
+std::vector<Check> verify_eepa_loop(Precision pr) {
   const std::string name = "3 EEPA force-overlap loop";
   std::vector<Check> out;
   // paper parameters, f0 = -10 N; two variants: surface energy 0 (paper) and 5 J/m^2 (adhesive branch)
@@ -153,6 +154,8 @@ std::vector<Check> verify_eepa_loop() {
       ContactGeom g{{0, 0, 1}, d, rstar, 0.01, r, r, {0, 0, 0}};
       V3 F;
       contact_force<ContactLaw::Eepa>(p, h, g, 1e-6, F);
+      if (pr == Precision::Mixed)  // stored between steps as a mixed-precision World stores it
+        for (double& q : h) q = static_cast<double>(static_cast<float>(q));
       const double f = F.z, D = std::pow(d, n);
       double ref;
       int branch;

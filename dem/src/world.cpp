@@ -18,6 +18,7 @@ World::World(const WorldSettings& s) : s_(s) {
   requested_threads_ = s_.threads;
   if (!(s_.dt > 0)) throw Error("time step must be > 0");
   if (!(s_.skin > 0)) throw Error("neighbour skin must be > 0");
+  for (ContactHistory* h : {&ph_, &wh_, &oph_, &owh_}) h->set_precision(s_.precision);
 }
 
 int World::add_material(const Material& m) {
@@ -373,7 +374,7 @@ std::size_t World::bytes_per_sphere() const {
 }
 std::size_t World::bytes_per_pair() const {
   const std::size_t h = s_.law == ContactLaw::Eepa ? 5 : 3;
-  return sizeof(int) + 1 + 8 * h + ((s_.periodic_x || s_.periodic_y) ? 1 : 0);
+  return sizeof(int) + 1 + ph_.bytes_per_value() * h + ((s_.periodic_x || s_.periodic_y) ? 1 : 0);
 }
 
 void World::remove_bodies(const std::vector<char>& remove) {

@@ -7,6 +7,7 @@ add_executable(test_dem
   procedure_test.cpp
   reference_test.cpp
   batched_test.cpp
+  precision_test.cpp
 )
 target_link_libraries(test_dem PRIVATE soilsweep_dem soilsweep_simconfig soilsweep_spec soilsweep_flags
                       GTest::gtest_main)

@@ -2,7 +2,8 @@
 // vectorised loop over arrays, accumulation in entry order) against the unbatched loop it must equal
 // bit for bit: every row of its kernel registry (Hertz-Mindlin; EEPA n = 1.5 x damping x tangential
 // stiffness x Coulomb limit), with rolling friction and adhesion on clumps settling in a box, on 1 and
-// 2 threads and in a periodic box; and the laws without a batched kernel take the unbatched loop.
+// 2 threads, in a periodic box and in mixed precision; and the laws without a batched kernel take the
+// unbatched loop.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -24,10 +25,12 @@ struct Case {
   double slope_exponent = 1.5, surface_energy = 0;
   bool periodic = false;
   bool batched_kernel = true;  // the registry has a kernel for it
+  Precision precision = Precision::Double;
 };
 
 World make_world(const Case& c, int threads, bool batching) {
   WorldSettings ws;
+  ws.precision = c.precision;
   ws.dt = 5e-5;
   ws.skin = 0.002;
   ws.threads = threads;
@@ -78,6 +81,11 @@ std::vector<Case> cases() {
                          std::to_string(static_cast<int>(c)),
                      ContactLaw::Eepa, d, t, c});
   v.push_back({"eepa_periodic", ContactLaw::Eepa, D::HmStiffness, T::ZetaTangent, C::TotalNormal, 1.5, 0, true});
+  // mixed precision (float contact history): both loops round and widen the history alike
+  v.push_back({"hertz_mindlin_mixed", ContactLaw::HertzMindlin, D::HmStiffness, T::Mindlin, C::TotalNormal, 1.5, 0, false,
+               true, Precision::Mixed});
+  v.push_back({"eepa_mixed", ContactLaw::Eepa, D::HmStiffness, T::ZetaTangent, C::TotalNormal, 1.5, 0, false, true,
+               Precision::Mixed});
   // no batched kernel: the unbatched loop, whatever set_batching says
   v.push_back({"eepa_n13", ContactLaw::Eepa, D::HmStiffness, T::ZetaTangent, C::TotalNormal, 1.3, 0, false, false});
   v.push_back({"eepa_surface_energy", ContactLaw::Eepa, D::HmStiffness, T::ZetaTangent, C::TotalNormal, 1.5, 0.5, false, false});

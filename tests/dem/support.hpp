@@ -36,8 +36,9 @@ inline Material eepa_test_material() {
 }
 
 // An empty EEPA world: material 0, triple-sphere template 0, a floor and four side walls of a 0.12 m box.
-inline World make_box(int threads, double skin) {
+inline World make_box(int threads, double skin, Precision precision = Precision::Double) {
   WorldSettings ws;
+  ws.precision = precision;
   ws.dt = 5e-5;
   ws.skin = skin;
   ws.threads = threads;
@@ -60,8 +61,9 @@ inline World make_box(int threads, double skin) {
 
 // make_box with 150 clumps inserted (seed 11) and `steps` steps of settling. `extra` adds an isolated
 // body far above first.
-inline World make_bed(int threads, double skin, bool extra = false, int steps = 1500) {
-  World w = make_box(threads, skin);
+inline World make_bed(int threads, double skin, bool extra = false, int steps = 1500,
+                      Precision precision = Precision::Double) {
+  World w = make_box(threads, skin, precision);
   if (extra) w.add_body(0, 1.0, 0, {0.06, 0.06, 5.0});  // never touches anything
   std::mt19937_64 rng(11);
   insert_random(w, 0, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 150, {0, 0, 0}, {0.12, 0.12, 0.3}, rng);

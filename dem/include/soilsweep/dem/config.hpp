@@ -124,6 +124,12 @@ struct Bevameter {
   double unload_fraction = 0.0;           // unload until the force falls to this fraction of the peak
 };
 
+// Storage precision of the contact history (numerics.precision, issue 22 item 1). Double: every
+// state array in double (the engine's results bit for bit as before the option). Mixed: the
+// per-contact history (tangential spring, EEPA's plastic overlap and its slot) is stored in float and
+// widened to double for the contact law; positions, velocities, forces and all arithmetic stay double.
+enum class Precision { Double, Mixed };
+
 struct Numerics {
   double time_step_s = 0.0;               // 0 = rayleigh_fraction * Rayleigh time
   double rayleigh_fraction = 0.2;         // of the Rayleigh time of the smallest capped sphere
@@ -136,6 +142,7 @@ struct Numerics {
   // Time step of the penetration stage as a fraction of the Rayleigh time; 0 = the bed's step. The
   // bed (and its reuse key) keeps the preparation step; the plate stage may take a larger one.
   double penetration_rayleigh_fraction = 0.0;
+  Precision precision = Precision::Double;
 };
 
 struct Output {

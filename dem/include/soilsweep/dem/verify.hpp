@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "soilsweep/dem/config.hpp"
+
 namespace soilsweep::dem {
 
 struct Check {
@@ -16,17 +18,20 @@ struct Check {
   std::string note;        // what was compared, in a few words
 };
 
-std::vector<Check> verify_sphere_sphere_impact();  // 1
-std::vector<Check> verify_sphere_wall_impact();    // 2
-std::vector<Check> verify_eepa_loop();             // 3
-std::vector<Check> verify_inclined_clump();        // 4
-std::vector<Check> verify_rolling_friction();      // 5
-std::vector<Check> verify_energy_conservation(int threads = 1);  // 6
-std::vector<Check> verify_clump_mass_properties(); // 7
-std::vector<Check> verify_bed_at_rest(int threads = 1);          // 8
+// `precision`: the engine's storage precision (numerics.precision) the cases run in; the analytic
+// values and tolerances are the same in both (case 7 has no dynamics). Case 3 drives the contact law
+// directly and stores its history between calls as a World of that precision does.
+std::vector<Check> verify_sphere_sphere_impact(Precision precision = Precision::Double);  // 1
+std::vector<Check> verify_sphere_wall_impact(Precision precision = Precision::Double);    // 2
+std::vector<Check> verify_eepa_loop(Precision precision = Precision::Double);             // 3
+std::vector<Check> verify_inclined_clump(Precision precision = Precision::Double);        // 4
+std::vector<Check> verify_rolling_friction(Precision precision = Precision::Double);      // 5
+std::vector<Check> verify_energy_conservation(int threads = 1, Precision precision = Precision::Double);  // 6
+std::vector<Check> verify_clump_mass_properties();                                        // 7
+std::vector<Check> verify_bed_at_rest(int threads = 1, Precision precision = Precision::Double);          // 8
 
 // All cases in order.
-std::vector<Check> verify_all(int threads = 1);
+std::vector<Check> verify_all(int threads = 1, Precision precision = Precision::Double);
 
 // Helper: fills rel_error and pass.
 Check make_check(std::string case_name, std::string quantity, double measured, double analytic, double tolerance,

@@ -23,9 +23,12 @@
 // No copy per thread (each thread owns a range of spheres); clumps add the body arrays (~250 B per body) and
 // 24 B of offset per sphere; rolling friction adds 8 B (rolling-torque accumulator).
 // Per pair-list entry: 4 (j) + 1 (active flag) + 8*H (history: H = 3 Hertz-Mindlin, 5 EEPA)
-// (+1 image code when periodic).
+// (+1 image code when periodic). Mixed precision (numerics.precision) stores the history in float:
+// 4*H, so 2.64 touching x 12 B = 32 B instead of 63 B per lean Hertz sphere-step (288 -> 256 B), and
+// 25 instead of 45 B per EEPA entry.
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "soilsweep/dem/clump.hpp"
@@ -49,6 +52,42 @@ struct Geometry {
   V3 force, torque;
 };
 
+// Per-entry contact history of a pair or wall list, H values per entry, in the precision of the run
+// (Precision, config.hpp). In float, a tangential spring of ~1e-5 m is resolved to ~1e-12 m, below the
+// ~1e-9 m a step adds to it.
+// The force loops take the typed array (data<T>()); the list builds and the history transfer go
+// through get/put, which widen and round.
+class ContactHistory {
+ public:
+  void set_precision(Precision p) { mixed_ = p == Precision::Mixed; d_.clear(); f_.clear(); }
+  bool mixed() const { return mixed_; }
+  std::size_t size() const { return mixed_ ? f_.size() : d_.size(); }
+  void assign_zero(std::size_t n) {
+    if (mixed_) f_.assign(n, 0.0f);
+    else d_.assign(n, 0.0);
+  }
+  double get(std::size_t k) const { return mixed_ ? static_cast<double>(f_[k]) : d_[k]; }
+  void put(std::size_t k, double v) {
+    if (mixed_) f_[k] = static_cast<float>(v);
+    else d_[k] = v;
+  }
+  template <class T>
+  T* data() {
+    if constexpr (std::is_same_v<T, float>) return f_.data();
+    else return d_.data();
+  }
+  void swap(ContactHistory& o) { std::swap(mixed_, o.mixed_); d_.swap(o.d_); f_.swap(o.f_); }
+  std::size_t bytes_per_value() const { return mixed_ ? sizeof(float) : sizeof(double); }
+  // the array of the run's precision (checkpoints: written and read as it is stored)
+  std::vector<double>& doubles() { return d_; }
+  std::vector<float>& floats() { return f_; }
+
+ private:
+  bool mixed_ = false;
+  std::vector<double> d_;
+  std::vector<float> f_;
+};
+
 struct WorldSettings {
   double dt = 1e-5;
   V3 gravity{0, 0, -9.81};
@@ -62,6 +101,7 @@ struct WorldSettings {
   // Re-sort the bodies spatially (sort_spatially) at every this many neighbour rebuilds, 0 = never.
   // Body indices change at a re-sort: only for callers that identify bodies by body_id().
   int resort_rebuilds = 0;
+  Precision precision = Precision::Double;  // storage of the contact history (see Precision)
 };
 
 // A sphere's state as the rest of the program sees it (assembled by World::sphere()).
@@ -141,7 +181,8 @@ class World {
   // pair/wall lists with contact history, time. Materials, templates and geometry shapes are not
   // stored: rebuild them in the same order, then load_state (which checks the counts, the time step,
   // the contact law and the thread count, and throws Error naming `what` for a bad or corrupt file).
-  // A restored World continues bit for bit as the one that was saved.
+  // A restored World of the same precision continues bit for bit as the one that was saved; a file of
+  // the other precision is converted (its contact histories rounded to float or widened to double).
   void save_state(std::string& out) const;
   void load_state(const std::string& in, const std::string& what);
 
@@ -195,15 +236,18 @@ class World {
   std::size_t bytes_per_pair() const;
 
  private:
-  template <ContactLaw L, bool Periodic, bool Rolling>
+  // HT: the contact history's storage type (double, or float in mixed precision)
+  template <ContactLaw L, bool Periodic, bool Rolling, class HT>
   void pair_forces(int tid);
   // The same loop in three phases over blocks of rows (forces.cpp): distance tests, the contact
   // laws of the touching entries as one vectorised loop over arrays, the accumulation in entry order
   // (bit-identical to pair_forces). One material only (the parameters are uniform over the block).
-  template <ContactLaw L, bool Periodic, bool Rolling>
+  template <ContactLaw L, bool Periodic, bool Rolling, class HT>
   void pair_forces_batched(int tid, ContactLawsFn kernel);
-  template <ContactLaw L, bool Rolling>
+  template <ContactLaw L, bool Rolling, class HT>
   void wall_forces(int tid);
+  template <class HT>
+  void force_loops(int t, ContactLawsFn kernel, bool periodic, bool rolling);
   void compute_forces();
   void build_lists();
   void transfer_history();
@@ -212,7 +256,12 @@ class World {
   void update_sphere(std::size_t b);
   void update_sphere(std::size_t b, const M33& R);  // R = qmatrix(q_[b]) (unused for one-sphere bodies)
   template <class IO>
-  void visit_arrays(IO& io);  // checkpoint.cpp: the state arrays, one list for save and load
+  void visit_arrays(IO& io);
+  // the checkpoint header's law word: the contact law, plus 256 in mixed precision (a double run's
+  // files are byte for byte those of before the option)
+  std::int32_t law_word() const {
+    return static_cast<std::int32_t>(s_.law) + (s_.precision == Precision::Mixed ? 256 : 0);
+  }  // checkpoint.cpp: the state arrays, one list for save and load
   // The fused per-body pass (world.cpp): First = half kick with F_/T_ + drift + zeroing; Middle =
   // gather from the accumulators + two half kicks + drift + zeroing; Last = gather into F_/T_ +
   // half kick, the body arrays of lean bodies brought up to date; Gather = F_/T_ only.
@@ -269,7 +318,7 @@ class World {
                 std::vector<Remote>& remote);
   template <bool Rolling>
   void end_row(const RowSums& r, int i);
-  template <bool Periodic, int H>
+  template <bool Periodic, int H, class HT>
   bool touching(const SpherePos& a, const SpherePos& b, int k, const double* shx, const double* shy, double& dx,
                 double& dy, double& dz, double& d2);
   std::vector<ContactBatch> batch_;  // per thread
@@ -288,14 +337,14 @@ class World {
   // pair list (CSR by sphere i, neighbours j > i sorted) with history; wall list sorted by (i, g)
   std::vector<int> row_, pj_;
   std::vector<std::uint8_t> pact_, pimg_;
-  std::vector<double> ph_;
+  ContactHistory ph_;
   std::vector<int> wi_;
   std::vector<std::uint8_t> wg_, wact_;
-  std::vector<double> wh_;
+  ContactHistory wh_;
   // previous lists, kept for the history transfer of a rebuild
   std::vector<int> orow_, opj_, owi_;
   std::vector<std::uint8_t> opact_, owg_, owact_;
-  std::vector<double> oph_, owh_;
+  ContactHistory oph_, owh_;
   std::vector<int> row_split_, wall_split_;  // thread partitions, balanced by entries
   std::vector<V3> gacc_;                     // per thread and geometry: force, torque
   std::vector<double> tmax_;                 // per thread: max overlap fraction
