@@ -24,7 +24,7 @@ namespace soilsweep::dem {
 // 1.3: the compression plate withdraws until it has been clear of the bed for 0.01 s (not the whole
 //      stroke); quaternion normalisation and omega from L multiply by reciprocals (LAMMPS's
 //      MathExtra): clump orientations differ in the last bits
-const char* engine_version() { return "soilsweep-dem 1.3"; }
+const char* engine_version() { return "soilsweep-dem 1.4"; }
 
 const char* stage_name(Stage s) {
   switch (s) {
@@ -539,7 +539,31 @@ Result run_bevameter(const Config& cfg_in, const Control& ctl) {
   std::sort(unload_at.begin(), unload_at.end());
   const double region_r = 0.5 * cfg.bed.porosity_region_fraction * std::min(Lx, Ly);
   for (std::int64_t k = 0; k < nsave; ++k) {
-    run.advance(run.save_steps);
+    // Engine 1.4: until the plate touches, step by step: the sinkage origin is the plate's height at
+    // the first step with a plate force (resolution speed x dt), not at the first saved sample with
+    // one (up to speed x save_interval low: 1 mm at 0.1 m/s and 0.01 s, which shifted p(0.05 m) by up
+    // to 2 %; bench/README.md "Mixed precision"). The steps are the same, one call each.
+    for (std::int64_t q = 0; q < run.save_steps; ++q) {
+      if (touched) {
+        run.advance(run.save_steps - q);
+        break;
+      }
+      run.advance(1);
+      const Geometry& P = w.geometry(run.plate_g);
+      if (P.force.z == 0) continue;
+      touched = true;
+      z_first = P.point.z - ht;
+      const double margin = 2 * w.max_sphere_radius();
+      const Porosity por = measure_porosity(w, cx, cy, region_r, margin, z_first - margin,
+                                            cfg.bed.porosity_samples, cfg.numerics.seed);
+      res.porosity = por.union_sampled;
+      res.porosity_stderr = por.stderr_;
+      res.porosity_mass_based = por.mass_based;
+      spdlog::info("first plate contact at z = {:.4f} m: porosity {:.4f} +- {:.4f} (union sampling, {} points, "
+                   "cylinder r = {:.3f} m, z {:.3f}..{:.3f} m), mass-based {:.4f}",
+                   z_first, por.union_sampled, por.stderr_, por.samples, region_r, por.z_lo, por.z_hi,
+                   por.mass_based);
+    }
     run.sample_overlaps();
     const Geometry& P = w.geometry(run.plate_g);
     TraceSample s{};
@@ -547,20 +571,6 @@ Result run_bevameter(const Config& cfg_in, const Control& ctl) {
     s.plate_z_m = P.point.z - ht;
     s.force_n = P.force.z;
     s.pressure_pa = s.force_n / area;
-    if (!touched && s.force_n != 0) {
-      touched = true;
-      z_first = s.plate_z_m;
-      const double margin = 2 * w.max_sphere_radius();
-      const Porosity por = measure_porosity(w, cx, cy, region_r, margin, s.plate_z_m - margin,
-                                            cfg.bed.porosity_samples, cfg.numerics.seed);
-      res.porosity = por.union_sampled;
-      res.porosity_stderr = por.stderr_;
-      res.porosity_mass_based = por.mass_based;
-      spdlog::info("first plate contact at z = {:.4f} m: porosity {:.4f} +- {:.4f} (union sampling, {} points, "
-                   "cylinder r = {:.3f} m, z {:.3f}..{:.3f} m), mass-based {:.4f}",
-                   s.plate_z_m, por.union_sampled, por.stderr_, por.samples, region_r, por.z_lo, por.z_hi,
-                   por.mass_based);
-    }
     s.sinkage_m = touched ? z_first - s.plate_z_m : 0.0;
     res.trace.push_back(s);
     // optional unload-reload cycles

@@ -118,6 +118,33 @@ TEST(Procedure, CompressionPlateLeavesOnceClearOfTheBed) {
   EXPECT_TRUE(rest->at_rest);
 }
 
+// Engine 1.4: the sinkage origin is the plate's height at the first step it touches the bed, whatever
+// the save interval: two runs of one bed (the save interval does not change the trajectory) sampled
+// every 0.01 s and every 0.0037 s put it at the same height, and the first saved sample with a force
+// lies within one sample's travel below it. (Engine 1.3 took the plate's height at the first touching
+// sample: the origins differed by up to speed x save_interval = 1 mm.)
+TEST(Procedure, SinkageOriginIsTheFirstTouchingStepNotTheFirstSample) {
+  double origin[2] = {0, 0};
+  const double intervals[2] = {0.01, 0.0037};
+  for (int k = 0; k < 2; ++k) {
+    v1::SimSpec s = tiny_spec();
+    s.mutable_bevameter()->set_duration_s(0.08);
+    s.mutable_bevameter()->set_save_interval_s(intervals[k]);
+    const Config cfg = worker::to_dem_config(s);
+    const Result r = run_bevameter(cfg);
+    const TraceSample* first = nullptr;
+    for (const auto& t : r.trace)
+      if (t.force_n != 0) { first = &t; break; }
+    ASSERT_NE(first, nullptr) << "the plate never touched";
+    origin[k] = first->plate_z_m + first->sinkage_m;
+    for (const auto& t : r.trace)  // one origin for the whole curve
+      if (t.sinkage_m > 0) EXPECT_DOUBLE_EQ(t.plate_z_m + t.sinkage_m, origin[k]);
+    EXPECT_GE(first->sinkage_m, 0.0);
+    EXPECT_LT(first->sinkage_m, cfg.bevameter.speed_m_s * intervals[k] + 1e-12);
+  }
+  EXPECT_EQ(origin[0], origin[1]);
+}
+
 // One elastic sphere (lambda_p = 0, so the equilibrium is unique) resting on the floor under gravity:
 // the overlap solves f0_wall + k1 delta^1.5 = m g with k1 = (4/3) E* sqrt(r) of the sphere-wall pair.
 double resting_overlap(const WallMaterial& wall, double f0_particles) {
