@@ -116,6 +116,9 @@ int main(int argc, char** argv) {
       spec::validate(s, "paper_job");
       dem::Config c = worker::to_dem_config(s);
       const spec::BedKeys k = spec::bed_keys(s, threads, dem::engine_version());
+      std::printf("plate %.3g m: bed keys settled %s, pre-compressed %s (files KEY.bed in %s)\n", d, k.settled.c_str(),
+                  k.precompressed.c_str(), beds.c_str());
+      std::fflush(stdout);
       if (plate_mixed) {  // only from a bed the library holds (a bed made here would be mixed under a double key)
         std::string bytes;
         if (!library.load(k.precompressed, bytes))

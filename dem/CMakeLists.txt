@@ -14,6 +14,7 @@ add_library(soilsweep_dem STATIC
   src/clump.cpp
   src/config.cpp
   src/contact/kernels.cpp
+  src/integrate/rotation_batch.cpp
   src/contact/params.cpp
   src/forces.cpp
   src/lammps_data.cpp
@@ -27,7 +28,8 @@ target_link_libraries(soilsweep_dem PUBLIC OpenMP::OpenMP_CXX soilsweep_physics 
 # The force loop is the hot path: let the compiler contract multiply-adds (still deterministic
 # for a given binary and thread count).
 target_compile_options(soilsweep_dem PRIVATE $<$<CONFIG:Release>:-O3>)
-# The batched contact loop (forces.cpp, pair_forces_batched; its kernels in contact/kernels.cpp) vectorises only when sqrt need not set
+# The batched contact loop (forces.cpp, pair_forces_batched; its kernels in contact/kernels.cpp) and the
+# clumps' batched rotation (integrate/rotation_batch.cpp) vectorise only when sqrt need not set
 # errno and a masked division may be speculated: neither flag changes a computed value (no
 # reassociation, no contraction beyond the target's default), so the results stay bit-identical.
-set_source_files_properties(src/forces.cpp src/contact/kernels.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(src/forces.cpp src/contact/kernels.cpp src/integrate/rotation_batch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

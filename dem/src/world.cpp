@@ -10,6 +10,7 @@
 #include <string>
 
 #include "soilsweep/dem/engine.hpp"
+#include "integrate/rotation_batch.hpp"
 
 namespace soilsweep::dem {
 
@@ -195,113 +196,147 @@ void World::body_pass(Pass mode) {
   }
   int rebuild = 0;
   std::int64_t fast = -1;
+  // Blocks of kRotationBatch bodies: the moving anisotropic clumps of a block are rotated together, as
+  // one vectorised loop (integrate/rotation_batch.hpp), then finished one by one; every body's
+  // arithmetic is the same as one at a time (and as with batching off), only the order of bodies
+  // across threads changes, which no result depends on.
+  const bool rotate_batched = batching_ && rotation_batch_pays();
+  const std::int64_t nblk = (nb + kRotationBatch - 1) / kRotationBatch;
 #pragma omp parallel for schedule(static) num_threads(T) reduction(max : rebuild, fast)
-  for (std::int64_t bi = 0; bi < nb; ++bi) {
-    const auto b = static_cast<std::size_t>(bi);
-    const auto s0 = static_cast<std::size_t>(sbeg_[b]), s1 = static_cast<std::size_t>(sbeg_[b + 1]);
-    const bool lean = blean_[b] != 0;
-    V3 F, Tq;
-    if (!gather) {
-      F = F_[b];
-      Tq = T_[b];
-    } else {
-      F = (lean ? kin_[s0].m : mass_[b]) * grav;
-      Tq = {};
-      double M = 0;
-      for (std::size_t s = s0; s < s1; ++s) {
-        V3 f{}, tq{};
-        double m = 0;
-        const SphereAcc& a = acc_[s];
-        f += V3{a.fx, a.fy, a.fz};
-        tq += V3{a.tx, a.ty, a.tz};
-        if (rolling) m += accm_[s];
-        F += f;
-        Tq += cross(off_[s], f) + tq;
-        M += m;
+  for (std::int64_t blk = 0; blk < nblk; ++blk) {
+    RotationBatch rb;
+    int nrot = 0;
+    // after the rotation: omega from the rotation matrix the spheres are placed with, the spheres, the
+    // skin check and the zeroed accumulators
+    auto finish = [&](std::size_t b, bool iso, const V3& ibi) {
+      const M33 R = qmatrix(q_[b]);
+      if (!iso) W_[b] = omega_from_L(R, L_[b], ibi);
+      update_sphere(b, R);
+      for (std::size_t s = static_cast<std::size_t>(sbeg_[b]); s < static_cast<std::size_t>(sbeg_[b + 1]); ++s) {
+        const double dx = pos_[s].x - xbuild_[s].x, dy = pos_[s].y - xbuild_[s].y, dz = pos_[s].z - xbuild_[s].z;
+        if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
+        acc_[s] = {};
+        if (rolling) accm_[s] = 0;
       }
-      if (M > 0) {  // constant directional torque against the body's own spin, never reversing it
-        // the angular velocity of the force evaluation: inside step() a lean body's is its record's
-        const V3 Wb = lean && mode != Pass::Gather ? V3{kin_[s0].wx, kin_[s0].wy, kin_[s0].wz} : W_[b];
-        const double w = norm(Wb);
-        if (w > 0) {
-          const V3 what = Wb * (1.0 / w);
-          const M33 R = qmatrix(q_[b]);
-          const V3 wb = mulT(R, what), ib = Ib_[b];
-          const double inv = wb.x * wb.x / ib.x + wb.y * wb.y / ib.y + wb.z * wb.z / ib.z;  // w^T I^-1 w
-          M = contact::StandardRolling::limited(M, w, dt, inv);
-          Tq -= M * what;
-        } else {
-          M = 0;
+    };
+    const std::int64_t bend = std::min(nb, (blk + 1) * kRotationBatch);
+    for (std::int64_t bi = blk * kRotationBatch; bi < bend; ++bi) {
+      const auto b = static_cast<std::size_t>(bi);
+      const auto s0 = static_cast<std::size_t>(sbeg_[b]), s1 = static_cast<std::size_t>(sbeg_[b + 1]);
+      const bool lean = blean_[b] != 0;
+      V3 F, Tq;
+      if (!gather) {
+        F = F_[b];
+        Tq = T_[b];
+      } else {
+        F = (lean ? kin_[s0].m : mass_[b]) * grav;
+        Tq = {};
+        double M = 0;
+        for (std::size_t s = s0; s < s1; ++s) {
+          V3 f{}, tq{};
+          double m = 0;
+          const SphereAcc& a = acc_[s];
+          f += V3{a.fx, a.fy, a.fz};
+          tq += V3{a.tx, a.ty, a.tz};
+          if (rolling) m += accm_[s];
+          F += f;
+          Tq += cross(off_[s], f) + tq;
+          M += m;
+        }
+        if (M > 0) {  // constant directional torque against the body's own spin, never reversing it
+          // the angular velocity of the force evaluation: inside step() a lean body's is its record's
+          const V3 Wb = lean && mode != Pass::Gather ? V3{kin_[s0].wx, kin_[s0].wy, kin_[s0].wz} : W_[b];
+          const double w = norm(Wb);
+          if (w > 0) {
+            const V3 what = Wb * (1.0 / w);
+            const M33 R = qmatrix(q_[b]);
+            const V3 wb = mulT(R, what), ib = Ib_[b];
+            const double inv = wb.x * wb.x / ib.x + wb.y * wb.y / ib.y + wb.z * wb.z / ib.z;  // w^T I^-1 w
+            M = contact::StandardRolling::limited(M, w, dt, inv);
+            Tq -= M * what;
+          } else {
+            M = 0;
+          }
+        }
+        if (store) {
+          F_[b] = F;
+          T_[b] = Tq;
+          mroll_[b] = M;
         }
       }
-      if (store) {
-        F_[b] = F;
-        T_[b] = Tq;
-        mroll_[b] = M;
-      }
-    }
-    if (mode == Pass::Gather) continue;
-    if (lean) {
-      SpherePos& p = pos_[s0];
-      SphereKin& k = kin_[s0];
-      // outside step() the body arrays hold the velocity (set_velocity writes only them)
-      V3 V = kick2 ? V3{k.vx, k.vy, k.vz} : V_[b], L = L_[b];
-      const double m = k.m;
-      if (kick2) {
-        V += (h / m) * F;
-        L += h * Tq;
-      }
-      if (kick1) {
-        V += (h / m) * F;
-        L += h * Tq;
-      }
-      const V3 W = L * k.inv_i;
-      L_[b] = L;
-      if (!move) {  // Last: the body arrays get the state; the records keep the velocities of the
-        X_[b] = {p.x, p.y, p.z};  // force evaluation, as update_sphere left them before
-        V_[b] = V;
-        W_[b] = W;
+      if (mode == Pass::Gather) continue;
+      if (lean) {
+        SpherePos& p = pos_[s0];
+        SphereKin& k = kin_[s0];
+        // outside step() the body arrays hold the velocity (set_velocity writes only them)
+        V3 V = kick2 ? V3{k.vx, k.vy, k.vz} : V_[b], L = L_[b];
+        const double m = k.m;
+        if (kick2) {
+          V += (h / m) * F;
+          L += h * Tq;
+        }
+        if (kick1) {
+          V += (h / m) * F;
+          L += h * Tq;
+        }
+        const V3 W = L * k.inv_i;
+        L_[b] = L;
+        if (!move) {  // Last: the body arrays get the state; the records keep the velocities of the
+          X_[b] = {p.x, p.y, p.z};  // force evaluation, as update_sphere left them before
+          V_[b] = V;
+          W_[b] = W;
+          continue;
+        }
+        k.vx = V.x; k.vy = V.y; k.vz = V.z;
+        k.wx = W.x; k.wy = W.y; k.wz = W.z;
+        const double v2 = dot(V, V);
+        if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
+        V3 X{p.x, p.y, p.z};
+        X += dt * V;
+        p.x = X.x; p.y = X.y; p.z = X.z;
+        const V3 xb = xbuild_[s0];
+        const double dx = X.x - xb.x, dy = X.y - xb.y, dz = X.z - xb.z;
+        if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
+        acc_[s0] = {};
+        if (rolling) accm_[s0] = 0;
         continue;
       }
-      k.vx = V.x; k.vy = V.y; k.vz = V.z;
-      k.wx = W.x; k.wy = W.y; k.wz = W.z;
-      const double v2 = dot(V, V);
+      const V3 ib = Ib_[b];
+      const bool iso = ib.x == ib.y && ib.y == ib.z;
+      const int kicks = (kick2 ? 1 : 0) + (kick1 ? 1 : 0);
+      for (int q = 0; q < kicks; ++q) {
+        V_[b] += (h / mass_[b]) * F;
+        L_[b] += h * Tq;
+      }
+      // omega from L; a moving anisotropic body's is computed once, after its rotation (the one of
+      // the rotation matrix its spheres are placed with)
+      const V3 ibi = iso ? V3{} : inverse(ib);
+      if (iso) W_[b] = L_[b] * (1.0 / ib.x);
+      else if (!move) W_[b] = omega_from_L(q_[b], L_[b], ibi);
+      if (!move) continue;
+      const double v2 = dot(V_[b], V_[b]);
       if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
-      V3 X{p.x, p.y, p.z};
-      X += dt * V;
-      p.x = X.x; p.y = X.y; p.z = X.z;
-      const V3 xb = xbuild_[s0];
-      const double dx = X.x - xb.x, dy = X.y - xb.y, dz = X.z - xb.z;
-      if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
-      acc_[s0] = {};
-      if (rolling) accm_[s0] = 0;
-      continue;
+      X_[b] += dt * V_[b];
+      if (!iso && rotate_batched) {  // rotated with the block's other clumps below
+        const Quat q = q_[b];
+        const V3 L = L_[b];
+        rb.body[nrot] = static_cast<int>(b);
+        rb.qw[nrot] = q.w; rb.qx[nrot] = q.x; rb.qy[nrot] = q.y; rb.qz[nrot] = q.z;
+        rb.lx[nrot] = L.x; rb.ly[nrot] = L.y; rb.lz[nrot] = L.z;
+        rb.ix[nrot] = ibi.x; rb.iy[nrot] = ibi.y; rb.iz[nrot] = ibi.z;
+        ++nrot;
+        continue;
+      }
+      if (!iso) q_[b] = richardson(q_[b], L_[b], ibi, dt);
+      finish(b, iso, ibi);
     }
-    const V3 ib = Ib_[b];
-    const bool iso = ib.x == ib.y && ib.y == ib.z;
-    const int kicks = (kick2 ? 1 : 0) + (kick1 ? 1 : 0);
-    for (int q = 0; q < kicks; ++q) {
-      V_[b] += (h / mass_[b]) * F;
-      L_[b] += h * Tq;
-    }
-    // omega from L; a moving anisotropic body's is computed once, after its rotation (the one of
-    // the rotation matrix its spheres are placed with)
-    const V3 ibi = iso ? V3{} : inverse(ib);
-    if (iso) W_[b] = L_[b] * (1.0 / ib.x);
-    else if (!move) W_[b] = omega_from_L(q_[b], L_[b], ibi);
-    if (!move) continue;
-    const double v2 = dot(V_[b], V_[b]);
-    if (!(v2 <= vmax2)) fast = std::max<std::int64_t>(fast, bi);
-    X_[b] += dt * V_[b];
-    if (!iso) q_[b] = richardson(q_[b], L_[b], ibi, dt);
-    const M33 R = qmatrix(q_[b]);
-    if (!iso) W_[b] = omega_from_L(R, L_[b], ibi);
-    update_sphere(b, R);
-    for (std::size_t s = s0; s < s1; ++s) {
-      const double dx = pos_[s].x - xbuild_[s].x, dy = pos_[s].y - xbuild_[s].y, dz = pos_[s].z - xbuild_[s].z;
-      if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
-      acc_[s] = {};
-      if (rolling) accm_[s] = 0;
+    if (nrot > 0) {
+      richardson_batch(rb, nrot, dt);
+      for (int c = 0; c < nrot; ++c) {
+        const auto b = static_cast<std::size_t>(rb.body[c]);
+        q_[b] = {rb.qw[c], rb.qx[c], rb.qy[c], rb.qz[c]};
+        finish(b, false, V3{rb.ix[c], rb.iy[c], rb.iz[c]});
+      }
     }
   }
   if (zero) acc_zeroed_ = rolling ? 2 : 1;

@@ -137,8 +137,11 @@ TEST(Procedure, SinkageOriginIsTheFirstTouchingStepNotTheFirstSample) {
       if (t.force_n != 0) { first = &t; break; }
     ASSERT_NE(first, nullptr) << "the plate never touched";
     origin[k] = first->plate_z_m + first->sinkage_m;
-    for (const auto& t : r.trace)  // one origin for the whole curve
-      if (t.sinkage_m > 0) EXPECT_DOUBLE_EQ(t.plate_z_m + t.sinkage_m, origin[k]);
+    for (const auto& t : r.trace) {  // one origin for the whole curve
+      if (t.sinkage_m > 0) {
+        EXPECT_DOUBLE_EQ(t.plate_z_m + t.sinkage_m, origin[k]);
+      }
+    }
     EXPECT_GE(first->sinkage_m, 0.0);
     EXPECT_LT(first->sinkage_m, cfg.bevameter.speed_m_s * intervals[k] + 1e-12);
   }

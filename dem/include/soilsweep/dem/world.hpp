@@ -324,7 +324,8 @@ class World {
   std::vector<ContactBatch> batch_;  // per thread
   int max_row_ = 0;                  // longest pair-list row (entries), at the last build
  public:
-  // The batched force loop on (default) or off: the same results bit for bit (tests compare them).
+  // The batched force loop and the clumps' batched rotation on (default) or off: the same results bit
+  // for bit (tests compare them).
   void set_batching(bool on) { batching_ = on; }
   // Whether this CPU runs the batched loop at all (x86-64 with AVX2, or a build for such a CPU).
   static bool batching_supported();
