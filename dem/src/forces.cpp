@@ -248,6 +248,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
         const int jp = pj[std::min(k + kPrefetch, np - 1)];
         __builtin_prefetch(&pos[jp]);
         __builtin_prefetch(&kin[jp]);
+        if constexpr (Rolling) __builtin_prefetch(&off[jp]);  // the lever of the gather below
         const SpherePos& b = pos[j];
         double dx, dy, dz, d2;
         if (!touching<Periodic, H, HT>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
