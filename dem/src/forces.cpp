@@ -235,7 +235,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   double maxov = 0;
   int maxs = -1;
   std::int64_t ncont = 0;
-  constexpr int kPrefetch = 6;
+  constexpr int kPrefetch = 12;  // entries ahead (6 in pair_forces; 12 here: paper bed plate stage -5 %, Hertz beds within +-1.5 %)
   const int np = std::max(1, row_.empty() ? 1 : row_.back());
   const int i0 = row_split_[static_cast<std::size_t>(tid)], i1 = row_split_[static_cast<std::size_t>(tid) + 1];
   for (int ib = i0; ib < i1;) {
