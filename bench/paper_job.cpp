@@ -60,8 +60,9 @@ int main(int argc, char** argv) {
     else if (a == "--beds") beds = v;
     else if (a == "--json") json_path = v;
     else if (a == "--plate-precision") {
-      if (v != "double" && v != "mixed") { std::fprintf(stderr, "paper_job: --plate-precision must be double or mixed\n"); return 2; }
-      plate_mixed = v == "mixed";
+      dem::Precision pr = dem::Precision::Double;
+      if (!dem::parse_precision(v, pr)) { std::fprintf(stderr, "paper_job: --plate-precision must be double or mixed\n"); return 2; }
+      plate_mixed = pr == dem::Precision::Mixed;
     }
     else if (a == "--plates") {
       plates.clear();

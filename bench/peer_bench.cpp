@@ -44,7 +44,6 @@ Material bench_material() {
 }
 
 Precision g_precision = Precision::Double;  // --precision
-const char* precision_name() { return g_precision == Precision::Mixed ? "mixed" : "double"; }
 
 World make_world(double lx, double ly, int threads, double dt, ContactLaw law = ContactLaw::HertzMindlin,
                  double max_overlap_fraction = 0.9) {
@@ -122,7 +121,7 @@ int run(const Args& a) {
               w.num_spheres(), a.threads, a.steps, s, cpu, n * a.steps / s, n * a.steps / s / a.threads,
               static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
               static_cast<long long>(w.stats().rebuilds - rb0), w.bytes_per_sphere(), w.bytes_per_pair(),
-              w.kinetic_energy() / n, precision_name(), static_cast<unsigned long long>(state_hash(w)));
+              w.kinetic_energy() / n, precision_name(g_precision), static_cast<unsigned long long>(state_hash(w)));
   return 0;
 }
 
@@ -211,7 +210,7 @@ int clumps(const Args& a) {
               w.num_bodies(), w.num_spheres(), a.threads, a.steps, s, n * a.steps / s, n * a.steps / s / a.threads,
               static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
               static_cast<long long>(w.stats().rebuilds - rb0), settle_s, a.settle,
-              w.kinetic_energy() / static_cast<double>(w.num_bodies()), ovmax, precision_name(),
+              w.kinetic_energy() / static_cast<double>(w.num_bodies()), ovmax, precision_name(g_precision),
               static_cast<unsigned long long>(state_hash(w)));
   return 0;
 }
@@ -243,9 +242,7 @@ int main(int argc, char** argv) {
     else if (k == "--dt") a.dt = std::atof(v);
     else if (k == "--settle") a.settle = std::atof(v);
     else if (k == "--precision") {
-      if (std::string(v) == "double") g_precision = Precision::Double;
-      else if (std::string(v) == "mixed") g_precision = Precision::Mixed;
-      else { std::fprintf(stderr, "peer_bench: --precision must be double or mixed (got %s)\n", v); return 2; }
+      if (!parse_precision(v, g_precision)) { std::fprintf(stderr, "peer_bench: --precision must be double or mixed (got %s)\n", v); return 2; }
     }
     else { std::fprintf(stderr, "peer_bench: unknown option %s\n", k.c_str()); return 2; }
   }

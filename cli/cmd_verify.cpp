@@ -18,7 +18,8 @@ struct VerifyArgs {
 };
 
 std::vector<dem::Check> run_cases(const VerifyArgs& a) {
-  const dem::Precision p = a.precision == "mixed" ? dem::Precision::Mixed : dem::Precision::Double;
+  dem::Precision p = dem::Precision::Double;
+  dem::parse_precision(a.precision, p);  // CLI11 has checked the word
   switch (a.only) {
     case 1: return dem::verify_sphere_sphere_impact(p);
     case 2: return dem::verify_sphere_wall_impact(p);

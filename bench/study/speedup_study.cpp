@@ -82,11 +82,12 @@ int main(int argc, char** argv) {
     else if (k == "--preset") preset = v;
     else if (k == "--diameter") diameter = std::atof(v);
     else if (k == "--precision") {
-      if (std::string(v) != "double" && std::string(v) != "mixed") {
+      dem::Precision pr = dem::Precision::Double;
+      if (!dem::parse_precision(v, pr)) {
         std::fprintf(stderr, "speedup_study: --precision must be double or mixed (got %s)\n", v);
         return 2;
       }
-      mixed = std::string(v) == "mixed";
+      mixed = pr == dem::Precision::Mixed;
     }
     else { std::fprintf(stderr, "speedup_study: unknown option %s\n", k.c_str()); return 2; }
   }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "soilsweep/dem/rayleigh.hpp"  // rayleigh_time_s, kMaxRayleighFraction
@@ -129,6 +130,14 @@ struct Bevameter {
 // per-contact history (tangential spring, EEPA's plastic overlap and its slot) is stored in float and
 // widened to double for the contact law; positions, velocities, forces and all arithmetic stay double.
 enum class Precision { Double, Mixed };
+// The command-line spelling of a precision ("double", "mixed"; the spec's is DOUBLE, MIXED).
+inline const char* precision_name(Precision p) { return p == Precision::Mixed ? "mixed" : "double"; }
+// false (p unchanged) for any other word
+inline bool parse_precision(std::string_view s, Precision& p) {
+  if (s != "double" && s != "mixed") return false;
+  p = s == "mixed" ? Precision::Mixed : Precision::Double;
+  return true;
+}
 
 struct Numerics {
   double time_step_s = 0.0;               // 0 = rayleigh_fraction * Rayleigh time
