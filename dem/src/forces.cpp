@@ -220,6 +220,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   const SpherePos* pos = pos_.data();
   const SphereKin* kin = kin_.data();
   const SphereAcc* acc = acc_.data();
+  const double* accm = accm_.data();
   const V3* off = off_.data();
   const int* pj = pj_.data();
   const int* row = row_.data();
@@ -238,23 +239,48 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   constexpr int kPrefetch = 12;  // entries ahead (6 in pair_forces; 12 here: paper bed plate stage -5 %, Hertz beds within +-1.5 %)
   const int np = std::max(1, row_.empty() ? 1 : row_.back());
   const int i0 = row_split_[static_cast<std::size_t>(tid)], i1 = row_split_[static_cast<std::size_t>(tid) + 1];
+  // local copies of the list arrays: the flag stores below are char stores, which may alias anything,
+  // and would otherwise make the compiler reload every vector's data pointer after each of them
+  std::uint8_t* __restrict act = pact_.data();
+  const std::uint8_t* __restrict img = pimg_.data();
   for (int ib = i0; ib < i1;) {
-    // (1) rows ib..ie: at most kBatch entries (a longer row is a block of its own, in pieces of kBatch)
+    // (1) rows ib..ie: at most kBatch entries (a longer row is a block of its own, in pieces of kBatch).
+    // The distance test as in touching(), without a branch on its outcome: every entry is written at
+    // the batch's next slot and the slot is kept when the spheres touch (a row fits in the batch's
+    // free slots, so the writes stay inside it); only a contact that ends (rare) branches, to clear
+    // its history.
     int ie = ib, n = 0;
     while (ie < i1 && row[ie + 1] - row[ie] <= kBatch - n) {
-      const SpherePos& a = pos[ie];
+      const SpherePos a = pos[ie];
       for (int k = row[ie]; k < row[ie + 1]; ++k) {
         const int j = pj[k];
         const int jp = pj[std::min(k + kPrefetch, np - 1)];
         __builtin_prefetch(&pos[jp]);
         __builtin_prefetch(&kin[jp]);
         if constexpr (Rolling) __builtin_prefetch(&off[jp]);  // the lever of the gather below
+        // the history the gather reads and phase (3) writes, in list order: ahead of the hardware's
+        // stream among the others (paper bed, 0.4 m plate stage: -8 % beside the char-store fix)
+        __builtin_prefetch(ph + static_cast<std::size_t>(std::min(k + kPrefetch, np - 1)) * H, 1);
         const SpherePos& b = pos[j];
-        double dx, dy, dz, d2;
-        if (!touching<Periodic, H, HT>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
+        double dx = a.x - b.x, dy = a.y - b.y;
+        const double dz = a.z - b.z;
+        if constexpr (Periodic) {
+          const int c = img[k];
+          dx -= shx[c];
+          dy -= shy[c];
+        }
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double rs = a.r + b.r;
+        const bool t = !(d2 >= rs * rs);
+        const auto uk = static_cast<std::size_t>(k);
+        if (act[uk] && !t) {  // the contact ends with its history (PHYSICS.md 3.5, 14#9)
+          HT* h = ph + uk * H;
+          for (int q = 0; q < H; ++q) h[q] = 0;
+        }
+        act[uk] = t;
         B.k[n] = k; B.i[n] = ie; B.j[n] = j;
         B.dx[n] = dx; B.dy[n] = dy; B.dz[n] = dz; B.d2[n] = d2; B.ri[n] = a.r; B.rj[n] = b.r;
-        ++n;
+        n += t;
       }
       ++ie;
     }
@@ -270,6 +296,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
       const SphereKin& kb = kin[B.j[c]];
       __builtin_prefetch(acc + B.j[c], 1);
       if constexpr (Rolling) {
+        __builtin_prefetch(accm + B.j[c], 1);
         const V3 oa = off[B.i[c]], ob = off[B.j[c]];
         B.oix[c] = oa.x; B.oiy[c] = oa.y; B.oiz[c] = oa.z;
         B.ojx[c] = ob.x; B.ojy[c] = ob.y; B.ojz[c] = ob.z;

@@ -69,13 +69,17 @@ void World::build_lists() {
   const int T = nthreads();
 
   // ---- cells ---------------------------------------------------------------------------------
-  double rmax = 0;
-  V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (const auto& p : pos_) {
+  // bounds (min and max are exact in any order: the same cells on any thread count)
+  double rmax = 0, lx = 1e300, ly = 1e300, lz = 1e300, hx = -1e300, hy = -1e300, hz = -1e300;
+  const std::int64_t nsi = static_cast<std::int64_t>(ns);
+#pragma omp parallel for schedule(static) num_threads(T) reduction(max : rmax, hx, hy, hz) reduction(min : lx, ly, lz)
+  for (std::int64_t i = 0; i < nsi; ++i) {
+    const SpherePos& p = pos_[static_cast<std::size_t>(i)];
     rmax = std::max(rmax, p.r);
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    lx = std::min(lx, p.x); ly = std::min(ly, p.y); lz = std::min(lz, p.z);
+    hx = std::max(hx, p.x); hy = std::max(hy, p.y); hz = std::max(hz, p.z);
   }
+  const V3 lo{lx, ly, lz}, hi{hx, hy, hz};
   double cs = 2 * rmax + s_.skin;
   int n[3];
   double L[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
@@ -102,7 +106,9 @@ void World::build_lists() {
   }
   const double csz[3] = {per[0] ? P[0] / n[0] : cs, per[1] ? P[1] / n[1] : cs, cs};
   std::vector<int> cell(ns), wrapk(2 * ns, 0);
-  for (std::size_t i = 0; i < ns; ++i) {
+#pragma omp parallel for schedule(static) num_threads(T)
+  for (std::int64_t ii = 0; ii < nsi; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     const double x[3] = {pos_[i].x, pos_[i].y, pos_[i].z};
     int c[3];
     for (int d = 0; d < 3; ++d) {
@@ -204,17 +210,32 @@ void World::build_lists() {
   pact_.assign(np, 0);
   ph_.assign_zero(np * static_cast<std::size_t>(H));
 
-  // ---- wall list, sorted by (sphere, geometry) -----------------------------------------------
-  wi_.clear(); wg_.clear();
-  for (std::size_t i = 0; i < ns; ++i) {
-    const V3 x{pos_[i].x, pos_[i].y, pos_[i].z};
-    for (std::size_t g = 0; g < geoms_.size(); ++g) {
-      if (!geoms_[g].active) continue;
-      if (geometry_distance(geoms_[g], x) < pos_[i].r + skin) {
-        wi_.push_back(static_cast<int>(i));
-        wg_.push_back(static_cast<std::uint8_t>(g));
+  // ---- wall list, sorted by (sphere, geometry): one contiguous range of spheres per thread,
+  // concatenated in thread order (the list of a serial build) --------------------------------
+  std::vector<std::vector<int>> twi(static_cast<std::size_t>(T));
+  std::vector<std::vector<std::uint8_t>> twg(static_cast<std::size_t>(T));
+#pragma omp parallel num_threads(T)
+  {
+    const int t = omp_get_thread_num();
+    auto& WI = twi[static_cast<std::size_t>(t)];
+    auto& WG = twg[static_cast<std::size_t>(t)];
+    const std::size_t i0 = ns * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
+    const std::size_t i1 = ns * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
+    for (std::size_t i = i0; i < i1; ++i) {
+      const V3 x{pos_[i].x, pos_[i].y, pos_[i].z};
+      for (std::size_t g = 0; g < geoms_.size(); ++g) {
+        if (!geoms_[g].active) continue;
+        if (geometry_distance(geoms_[g], x) < pos_[i].r + skin) {
+          WI.push_back(static_cast<int>(i));
+          WG.push_back(static_cast<std::uint8_t>(g));
+        }
       }
     }
+  }
+  wi_.clear(); wg_.clear();
+  for (int t = 0; t < T; ++t) {
+    wi_.insert(wi_.end(), twi[static_cast<std::size_t>(t)].begin(), twi[static_cast<std::size_t>(t)].end());
+    wg_.insert(wg_.end(), twg[static_cast<std::size_t>(t)].begin(), twg[static_cast<std::size_t>(t)].end());
   }
   wact_.assign(wi_.size(), 0);
   wh_.assign_zero(wi_.size() * static_cast<std::size_t>(H));
@@ -238,9 +259,14 @@ void World::build_lists() {
     wall_split_[static_cast<std::size_t>(t)] =
         static_cast<int>(std::lower_bound(wi_.begin(), wi_.end(), row_split_[static_cast<std::size_t>(t)]) - wi_.begin());
 
-  max_row_ = 0;
-  for (std::size_t i = 0; i < ns; ++i) max_row_ = std::max(max_row_, row_[i + 1] - row_[i]);
-  for (std::size_t i = 0; i < ns; ++i) xbuild_[i] = {pos_[i].x, pos_[i].y, pos_[i].z};
+  int max_row = 0;
+#pragma omp parallel for schedule(static) num_threads(T) reduction(max : max_row)
+  for (std::int64_t ii = 0; ii < nsi; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    max_row = std::max(max_row, row_[i + 1] - row_[i]);
+    xbuild_[i] = {pos_[i].x, pos_[i].y, pos_[i].z};
+  }
+  max_row_ = max_row;
   for (std::size_t g = 0; g < geoms_.size(); ++g) gbuild_[g] = geoms_[g].point;
   need_rebuild_ = false;
   ++stats_.rebuilds;
