@@ -319,7 +319,7 @@ else
       for (t in T) if (("soilsweep", t) in rate && ("LIGGGHTS", t) in rate)
         printf "  soilsweep/LIGGGHTS (b), %d thr: %.2f\\n", t, rate["soilsweep", t] / rate["LIGGGHTS", t]
       for (t in T) if (("soilsweep", t) in rate && (t in hm))
-        printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (a, 20k), %d thr: %.2f (target <= 1.5)\\n", t, hm[t] / rate["soilsweep", t]
+        printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (a, 20k), %d thr: %.2f (issue 22 target <= 1.25)\\n", t, hm[t] / rate["soilsweep", t]
     }' "$RES" "$CB_RES")
 fi
 awk -F'\t' -v metric="${METRIC:-cpu}" -v cores="$(nproc)" -v sizes="$SIZES" -v thr="$THREADS" -v caseb="$CASEB" '
