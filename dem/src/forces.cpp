@@ -64,15 +64,19 @@ inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
 
 // The distance test of pair-list entry k (spheres a and b, periodic image shifts shx/shy): true and
 // the separation vector a - b and its square when they touch (the contact is marked active); false
-// when apart, and a contact that was active ends with its history (PHYSICS.md 3.5, 14#9).
+// when apart, and a contact that was active ends with its history (PHYSICS.md 3.5, 14#9). The list
+// arrays come as local pointers: a flag store through World's vector would be a char store that may
+// alias anything, and make the compiler reload every vector's data pointer after it.
 template <bool Periodic, int H, class HT>
-[[gnu::always_inline]] inline bool World::touching(const SpherePos& a, const SpherePos& b, int k, const double* shx,
-                                                   const double* shy, double& dx, double& dy, double& dz, double& d2) {
+[[gnu::always_inline]] inline bool touching(const SpherePos& a, const SpherePos& b, int k, const double* shx,
+                                            const double* shy, std::uint8_t* __restrict act,
+                                            const std::uint8_t* __restrict img, HT* __restrict ph, double& dx,
+                                            double& dy, double& dz, double& d2) {
   dx = a.x - b.x;
   dy = a.y - b.y;
   dz = a.z - b.z;
   if constexpr (Periodic) {
-    const int c = pimg_[static_cast<std::size_t>(k)];
+    const int c = img[k];
     dx -= shx[c];
     dy -= shy[c];
   }
@@ -80,14 +84,14 @@ template <bool Periodic, int H, class HT>
   const double rs = a.r + b.r;
   const auto uk = static_cast<std::size_t>(k);
   if (d2 >= rs * rs) {
-    if (pact_[uk]) {
-      pact_[uk] = 0;
-      HT* h = ph_.data<HT>() + uk * H;
+    if (act[uk]) {
+      act[uk] = 0;
+      HT* h = ph + uk * H;
       for (int q = 0; q < H; ++q) h[q] = 0;
     }
     return false;
   }
-  pact_[uk] = 1;
+  act[uk] = 1;
   return true;
 }
 
@@ -145,6 +149,8 @@ void World::pair_forces(int tid) {
     shx[c] = (c % 5 - 2) * s_.period_x;
     shy[c] = (c / 5 - 2) * s_.period_y;
   }
+  std::uint8_t* __restrict act = pact_.data();
+  const std::uint8_t* __restrict img = pimg_.data();
   double maxov = 0;
   int maxs = -1;
   std::int64_t ncont = 0;
@@ -166,7 +172,7 @@ void World::pair_forces(int tid) {
       __builtin_prefetch(&acc[jp], 1);
       const SpherePos& b = pos[j];
       double dx, dy, dz, d2;
-      if (!touching<Periodic, H, HT>(a, b, k, shx, shy, dx, dy, dz, d2)) continue;
+      if (!touching<Periodic, H, HT>(a, b, k, shx, shy, act, img, ph, dx, dy, dz, d2)) continue;
       const double rs = a.r + b.r;
       HT* hs = ph + static_cast<std::size_t>(k) * H;
       double hd[5];  // mixed precision: the contact law runs on the history widened to double

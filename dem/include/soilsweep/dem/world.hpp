@@ -318,9 +318,6 @@ class World {
                 std::vector<Remote>& remote);
   template <bool Rolling>
   void end_row(const RowSums& r, int i);
-  template <bool Periodic, int H, class HT>
-  bool touching(const SpherePos& a, const SpherePos& b, int k, const double* shx, const double* shy, double& dx,
-                double& dy, double& dz, double& d2);
   std::vector<ContactBatch> batch_;  // per thread
   int max_row_ = 0;                  // longest pair-list row (entries), at the last build
  public:
