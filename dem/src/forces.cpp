@@ -62,16 +62,14 @@ inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
 }  // namespace
 
 
-// The distance test of pair-list entry k (spheres a and b, periodic image shifts shx/shy): true and
-// the separation vector a - b and its square when they touch (the contact is marked active); false
-// when apart, and a contact that was active ends with its history (PHYSICS.md 3.5, 14#9). The list
-// arrays come as local pointers: a flag store through World's vector would be a char store that may
-// alias anything, and make the compiler reload every vector's data pointer after it.
-template <bool Periodic, int H, class HT>
-[[gnu::always_inline]] inline bool touching(const SpherePos& a, const SpherePos& b, int k, const double* shx,
-                                            const double* shy, std::uint8_t* __restrict act,
-                                            const std::uint8_t* __restrict img, HT* __restrict ph, double& dx,
-                                            double& dy, double& dz, double& d2) {
+// The distance test of pair-list entry k (spheres a and b, periodic image shifts shx/shy): the
+// separation vector a - b, its square, and whether they touch. The list arrays come as local
+// pointers: a flag store through World's vector would be a char store that may alias anything, and
+// make the compiler reload every vector's data pointer after it.
+template <bool Periodic>
+[[gnu::always_inline]] inline bool separation(const SpherePos& a, const SpherePos& b, int k, const double* shx,
+                                              const double* shy, const std::uint8_t* __restrict img, double& dx,
+                                              double& dy, double& dz, double& d2) {
   dx = a.x - b.x;
   dy = a.y - b.y;
   dz = a.z - b.z;
@@ -82,17 +80,17 @@ template <bool Periodic, int H, class HT>
   }
   d2 = dx * dx + dy * dy + dz * dz;
   const double rs = a.r + b.r;
-  const auto uk = static_cast<std::size_t>(k);
-  if (d2 >= rs * rs) {
-    if (act[uk]) {
-      act[uk] = 0;
-      HT* h = ph + uk * H;
-      for (int q = 0; q < H; ++q) h[q] = 0;
-    }
-    return false;
+  return !(d2 >= rs * rs);
+}
+// Entry k's contact flag set to `touch`; a contact that was active and ends, ends with its history
+// (PHYSICS.md 3.5, 14#9). No branch on `touch` itself (the batched loop's distance phase relies on it).
+template <int H, class HT>
+[[gnu::always_inline]] inline void set_contact(std::uint8_t* __restrict act, HT* __restrict ph, std::size_t k, bool touch) {
+  if (act[k] && !touch) {
+    HT* h = ph + k * H;
+    for (int q = 0; q < H; ++q) h[q] = 0;
   }
-  act[uk] = 1;
-  return true;
+  act[k] = touch;
 }
 
 // One contact's force and torques added to its row's sums and to sphere j (this thread's) or to the
@@ -172,7 +170,9 @@ void World::pair_forces(int tid) {
       __builtin_prefetch(&acc[jp], 1);
       const SpherePos& b = pos[j];
       double dx, dy, dz, d2;
-      if (!touching<Periodic, H, HT>(a, b, k, shx, shy, act, img, ph, dx, dy, dz, d2)) continue;
+      const bool touch = separation<Periodic>(a, b, k, shx, shy, img, dx, dy, dz, d2);
+      set_contact<H>(act, ph, static_cast<std::size_t>(k), touch);
+      if (!touch) continue;
       const double rs = a.r + b.r;
       HT* hs = ph + static_cast<std::size_t>(k) * H;
       double hd[5];  // mixed precision: the contact law runs on the history widened to double
@@ -251,7 +251,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   const std::uint8_t* __restrict img = pimg_.data();
   for (int ib = i0; ib < i1;) {
     // (1) rows ib..ie: at most kBatch entries (a longer row is a block of its own, in pieces of kBatch).
-    // The distance test as in touching(), without a branch on its outcome: every entry is written at
+    // The distance test of pair_forces, without a branch on its outcome: every entry is written at
     // the batch's next slot and the slot is kept when the spheres touch (a row fits in the batch's
     // free slots, so the writes stay inside it); only a contact that ends (rare) branches, to clear
     // its history.
@@ -260,30 +260,18 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
       const SpherePos a = pos[ie];
       for (int k = row[ie]; k < row[ie + 1]; ++k) {
         const int j = pj[k];
-        const int jp = pj[std::min(k + kPrefetch, np - 1)];
+        const int kp = std::min(k + kPrefetch, np - 1);
+        const int jp = pj[kp];
         __builtin_prefetch(&pos[jp]);
         __builtin_prefetch(&kin[jp]);
         if constexpr (Rolling) __builtin_prefetch(&off[jp]);  // the lever of the gather below
         // the history the gather reads and phase (3) writes, in list order: ahead of the hardware's
         // stream among the others (paper bed, 0.4 m plate stage: -8 % beside the char-store fix)
-        __builtin_prefetch(ph + static_cast<std::size_t>(std::min(k + kPrefetch, np - 1)) * H, 1);
+        __builtin_prefetch(ph + static_cast<std::size_t>(kp) * H, 1);
         const SpherePos& b = pos[j];
-        double dx = a.x - b.x, dy = a.y - b.y;
-        const double dz = a.z - b.z;
-        if constexpr (Periodic) {
-          const int c = img[k];
-          dx -= shx[c];
-          dy -= shy[c];
-        }
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        const double rs = a.r + b.r;
-        const bool t = !(d2 >= rs * rs);
-        const auto uk = static_cast<std::size_t>(k);
-        if (act[uk] && !t) {  // the contact ends with its history (PHYSICS.md 3.5, 14#9)
-          HT* h = ph + uk * H;
-          for (int q = 0; q < H; ++q) h[q] = 0;
-        }
-        act[uk] = t;
+        double dx, dy, dz, d2;
+        const bool t = separation<Periodic>(a, b, k, shx, shy, img, dx, dy, dz, d2);
+        set_contact<H>(act, ph, static_cast<std::size_t>(k), t);
         B.k[n] = k; B.i[n] = ie; B.j[n] = j;
         B.dx[n] = dx; B.dy[n] = dy; B.dz[n] = dz; B.d2[n] = d2; B.ri[n] = a.r; B.rj[n] = b.r;
         n += t;

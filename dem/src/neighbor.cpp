@@ -130,9 +130,12 @@ void World::build_lists() {
     for (std::size_t i = 0; i < ns; ++i) cidx[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell[i])]++)] = static_cast<int>(i);
   }
 
-  // ---- pair list, one contiguous chunk of rows per thread ------------------------------------
+  // ---- pair list and wall list, one contiguous chunk of rows per thread, concatenated in thread
+  // order (the lists of a serial build); the wall list is sorted by (sphere, geometry) -----------
   std::vector<std::vector<int>> tj(static_cast<std::size_t>(T)), tcount(static_cast<std::size_t>(T));
   std::vector<std::vector<std::uint8_t>> timg(static_cast<std::size_t>(T));
+  std::vector<std::vector<int>> twi(static_cast<std::size_t>(T));
+  std::vector<std::vector<std::uint8_t>> twg(static_cast<std::size_t>(T));
   const double skin = s_.skin;
 #pragma omp parallel num_threads(T)
   {
@@ -140,6 +143,8 @@ void World::build_lists() {
     auto& J = tj[static_cast<std::size_t>(t)];
     auto& IM = timg[static_cast<std::size_t>(t)];
     auto& C = tcount[static_cast<std::size_t>(t)];
+    auto& WI = twi[static_cast<std::size_t>(t)];
+    auto& WG = twg[static_cast<std::size_t>(t)];
     const std::size_t i0 = ns * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
     const std::size_t i1 = ns * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
     J.reserve((i1 - i0) * 8);
@@ -187,6 +192,14 @@ void World::build_lists() {
         J.push_back(e.first);
         IM.push_back(e.second);
       }
+      const V3 x{a.x, a.y, a.z};
+      for (std::size_t g = 0; g < geoms_.size(); ++g) {
+        if (!geoms_[g].active) continue;
+        if (geometry_distance(geoms_[g], x) < a.r + skin) {
+          WI.push_back(static_cast<int>(i));
+          WG.push_back(static_cast<std::uint8_t>(g));
+        }
+      }
     }
   }
   row_.assign(ns + 1, 0);
@@ -210,28 +223,6 @@ void World::build_lists() {
   pact_.assign(np, 0);
   ph_.assign_zero(np * static_cast<std::size_t>(H));
 
-  // ---- wall list, sorted by (sphere, geometry): one contiguous range of spheres per thread,
-  // concatenated in thread order (the list of a serial build) --------------------------------
-  std::vector<std::vector<int>> twi(static_cast<std::size_t>(T));
-  std::vector<std::vector<std::uint8_t>> twg(static_cast<std::size_t>(T));
-#pragma omp parallel num_threads(T)
-  {
-    const int t = omp_get_thread_num();
-    auto& WI = twi[static_cast<std::size_t>(t)];
-    auto& WG = twg[static_cast<std::size_t>(t)];
-    const std::size_t i0 = ns * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
-    const std::size_t i1 = ns * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
-    for (std::size_t i = i0; i < i1; ++i) {
-      const V3 x{pos_[i].x, pos_[i].y, pos_[i].z};
-      for (std::size_t g = 0; g < geoms_.size(); ++g) {
-        if (!geoms_[g].active) continue;
-        if (geometry_distance(geoms_[g], x) < pos_[i].r + skin) {
-          WI.push_back(static_cast<int>(i));
-          WG.push_back(static_cast<std::uint8_t>(g));
-        }
-      }
-    }
-  }
   wi_.clear(); wg_.clear();
   for (int t = 0; t < T; ++t) {
     wi_.insert(wi_.end(), twi[static_cast<std::size_t>(t)].begin(), twi[static_cast<std::size_t>(t)].end());
