@@ -125,10 +125,10 @@ void Broker::write_endpoints_file() {
 }
 
 std::int64_t Broker::orphan_leases() {
-  // A worker that missed more than this many heartbeats may be dead (kill -9 closes its connection
-  // at once; it is declared lost only after `liveness` beats): count its leases already, so that an
-  // --until-empty worker that runs out of work meanwhile does not leave.
-  constexpr double kOrphanAfterBeats = 1.5;
+  // A worker that missed more than protocol::kOrphanAfterBeats heartbeats may be dead (kill -9 closes
+  // its connection at once; it is declared lost only after `liveness` beats): count its leases already,
+  // so that an --until-empty worker that runs out of work meanwhile does not leave.
+  using protocol::kOrphanAfterBeats;
   const double now = clock_.now_s();
   std::int64_t n = 0;
   for (const auto& j : db::jobs_in_state(db_, db::JobState::Leased)) {

@@ -190,7 +190,7 @@ mkdir -p "$work/A" "$work/B" "$work/C"
 a1=$(submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
 # B: no keys, one worker, a one-minute limit whose warning (B:TERM when 59 s are left) comes at
 # slurmctld's next time-limit check, within its 30 s period: mid-sweep (one worker needs longer: the
-# 16 jobs of tiny-16, ~45 s of one core with engine 1.2's batched force loop; the 8 of tiny ended first)
+# 16 jobs of tiny-16, ~45 s of one core (its time step is 0.4 of tiny's); the 8 of tiny ended first)
 b1=$(SWEEP=$here/tiny-16.textproto SOILSWEEP_KEYS=none SOILSWEEP_DIR=$work/B submit_sweep "$work/B" --ntasks=1 --cpus-per-task=1 --time=1 \
   --signal=B:TERM@59)
 # C: an array of 4 one-CPU tasks with keys of its own

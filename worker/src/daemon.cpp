@@ -94,7 +94,7 @@ class Daemon {
       reap();
       if (terminating_ && running_.empty()) break;
       if (draining_ && running_.empty() && outgoing_.empty()) break;
-      if (opt_.until_empty && idle_beats_ >= 2 && running_.empty() && outgoing_.empty()) {
+      if (opt_.until_empty && idle_beats_ >= protocol::kUntilEmptyIdleBeats && running_.empty() && outgoing_.empty()) {
         spdlog::info("worker {}: the scheduler has no queued jobs; exiting (--until-empty)", id_);
         break;
       }
