@@ -23,6 +23,11 @@
 # CB_DT (1e-5 s), CB_SETTLE (0.4 s simulated), CB_STEPS (1000); NATIVE=1 (default): soilsweep is also built
 # with -DSOILSWEEP_NATIVE=ON (-march=native) in BUILD-native and timed beside the generic build in case (a)
 # (rows soilsweep-native; the Debian LAMMPS and LIGGGHTS are generic builds, like soilsweep's default), NATIVE=0 skips it.
+# PIN_CPU (0): every code's one-thread (one-process) runs are pinned to this CPU with taskset, so that
+# they run on the same core: the cores of a shared VM need not be equally fast (this 2-core VM's two
+# differed by 21 % in one-thread speed on 2026-12-17, measured by taskset), and an unpinned run lands on
+# either. PIN_CPU=none leaves them unpinned. Two-thread runs are not pinned. Before the runs, a short
+# soilsweep run on each CPU prints how fast each one is.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD=$(realpath -m "${BUILD:-$ROOT/build-peers}")  # absolute: the peers run inside WORK
@@ -222,26 +227,41 @@ load() { cut -d' ' -f1 /proc/loadavg; }
 peer_times() {
   awk '/^Loop time of/ {t = $4} /% CPU use with/ {c = $1; sub("%", "", c)} END {if (t == "") exit 1; print t, (c == "" ? "nan" : c)}' "$1"
 }
+PIN_CPU=${PIN_CPU:-0}
+pin() {  # pin THREADS: the command prefix of a run with that many threads (processes)
+  if [ "$1" = 1 ] && [ "$PIN_CPU" != none ] && command -v taskset >/dev/null; then echo "taskset -c $PIN_CPU"; fi
+}
+cpu_speeds() {  # one-thread soilsweep rate on each CPU (20k bed, 400 steps): how unequal the cores are
+  local c out
+  for c in $(seq 0 $(($(nproc) - 1))); do
+    out=$(taskset -c "$c" "$PB" run --data "$WORK/bed_20k.data" --threads 1 --warm 50 --steps 400)
+    printf ' cpu%s %s' "$c" "$(awk '{for (i = 1; i < NF; ++i) if ($i == "rate") printf "%.3g", $(i+1)}' <<<"$out")"
+  done
+}
 run_all() {
 : >"$RES"
 echo "compare-peers: $(date -u +%FT%TZ), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')), load $(load)"
+if command -v taskset >/dev/null; then
+  echo "  one-thread speed of each CPU (soilsweep, 20k bed, sphere-steps/s):$(cpu_speeds); one-thread runs pinned to: $PIN_CPU"
+fi
 for rep in $(seq 1 "$REPS"); do
   for n in $SIZES; do
     steps=$STEPS
     [ "$n" -gt 20000 ] && steps=$((STEPS / 2))
     for t in $THREADS; do
-      out=$("$PB" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps")
+      # shellcheck disable=SC2046  # pin's prefix is meant to split into words
+      out=$($(pin "$t") "$PB" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps")
       read -r s cpu <<<"$(awk '{for (i = 1; i < NF; ++i) {if ($i == "time_s") s = $(i+1); if ($i == "cpu_s") c = $(i+1)} print s, c}' <<<"$out")"
       printf 'soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
       if [ -n "$PBN" ]; then
-        out=$("$PBN" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps")
+        out=$($(pin "$t") "$PBN" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps")
         read -r s cpu <<<"$(awk '{for (i = 1; i < NF; ++i) {if ($i == "time_s") s = $(i+1); if ($i == "cpu_s") c = $(i+1)} print s, c}' <<<"$out")"
         printf 'soilsweep-native\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
       fi
       for m in $LAMMPS_MODELS; do
         [ "$m" = hm ] && [ "$n" -gt 20000 ] && continue  # the slower LAMMPS style only on the 20k bed
         log=$WORK/lmp_${m}_${n}_${t}.log
-        (cd "$WORK" && OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$t" lmp -in "$DECKS/in.peer.lmp" -log "$log" -screen none \
+        (cd "$WORK" && OMP_NUM_THREADS=1 $(pin "$t") "${MPIRUN[@]}" "$t" lmp -in "$DECKS/in.peer.lmp" -log "$log" -screen none \
           -var data "${DATA[$n]}" -var model "$m" -var nsteps "$steps" -var nwarm "$WARM")
         read -r s pct <<<"$(peer_times "$log")"
         printf 'LAMMPS-%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$m" "$n" "$t" "$steps" "$s" \
@@ -251,7 +271,7 @@ for rep in $(seq 1 "$REPS"); do
       # same run with 0 timed steps (read_data + warm-up), both measured by /usr/bin/time over mpirun
       log=$WORK/liggghts_${n}_${t}.log
       for ns in 0 "$steps"; do
-        (cd "$WORK" && OMP_NUM_THREADS=1 /usr/bin/time -f "%U %S" -o "$WORK/time_$ns.txt" "${MPIRUN[@]}" "$t" liggghts \
+        (cd "$WORK" && OMP_NUM_THREADS=1 $(pin "$t") /usr/bin/time -f "%U %S" -o "$WORK/time_$ns.txt" "${MPIRUN[@]}" "$t" liggghts \
           -in "$DECKS/in.peer.liggghts" -log "$log" -screen none -var data "${DATA[$n]}" -var nsteps "$ns" -var nwarm "$WARM")
       done
       read -r s pct <<<"$(peer_times "$log")"
@@ -282,12 +302,12 @@ run_caseb() {
   settle_steps=$(awk -v s="$CB_SETTLE" -v d="$CB_DT" 'BEGIN {printf "%d", s / d + 0.5}')
   echo "case (b): $CB_CLUMPS clumps, box $CB_BOX m, dt $CB_DT s, settle $CB_SETTLE s, $CB_STEPS timed steps (load $(load))"
   for t in $THREADS; do
-    out=$("$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS")
+    out=$($(pin "$t") "$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS")
     echo "  $out"
     awk -v t="$t" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
       printf "soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$CB_STEPS"', s, c, l}' <<<"$out" >>"$CB_RES"
     log=$WORK/liggghts_clumps_${t}.log
-    (cd "$WORK" && OMP_NUM_THREADS=1 "${MPIRUN[@]}" "$t" liggghts -in "$DECKS/in.clumps.liggghts" -log "$log" -screen "$WORK/liggghts_clumps_${t}.screen" \
+    (cd "$WORK" && OMP_NUM_THREADS=1 $(pin "$t") "${MPIRUN[@]}" "$t" liggghts -in "$DECKS/in.clumps.liggghts" -log "$log" -screen "$WORK/liggghts_clumps_${t}.screen" \
       -var nclumps "$CB_CLUMPS" -var L "$CB_BOX" -var dt "$CB_DT" -var settle "$settle_steps" -var nwarm "$WARM" -var nsteps "$CB_STEPS") >/dev/null
     # last "Loop time" = the timed run; atoms and c_zavg from its last thermo line
     awk -v t="$t" -v l="$(load)" -v ns="$CB_STEPS" '/^Loop time of/ {s = $4} NF == 5 && $1 ~ /^[0-9]+$/ {n = $2; z = $4}

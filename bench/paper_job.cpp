@@ -1,5 +1,5 @@
 // What one paper-fidelity job costs (issue 22 item 6; bench/README.md "paper-job"):
-//   paper_job [--preset NAME|FILE] [--set path=value]... [--plates D1,D2] [--threads T] [--beds DIR] [--json FILE]
+//   paper_job [--preset NAME|FILE] [--set path=value]... [--plates D1,D2] [--threads T] [--beds DIR] [--json FILE] [--log-level debug]
 // runs one grid point of a preset (default `paper`) on each plate diameter, the way a worker runs the
 // sweep's jobs: through the worker's bed library (worker::BedCache in DIR, default
 // build/paper-job-beds, keys = spec::bed_keys as the worker computes them), so the first plate
@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
     else if (a == "--threads") threads = std::atoi(v.c_str());
     else if (a == "--beds") beds = v;
     else if (a == "--json") json_path = v;
+    else if (a == "--log-level") spdlog::set_level(spdlog::level::from_str(v));  // debug: per-stage list statistics
     else if (a == "--plate-precision") {
       dem::Precision pr = dem::Precision::Double;
       if (!dem::parse_precision(v, pr)) { std::fprintf(stderr, "paper_job: --plate-precision must be double or mixed\n"); return 2; }

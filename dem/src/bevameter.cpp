@@ -109,7 +109,7 @@ struct Runner {
   // ---- stage bookkeeping (PHYSICS.md 13, 3.8) -------------------------------------------------
   StageReport cur;
   double cur_t0 = 0;
-  std::int64_t cur_steps0 = 0;
+  std::int64_t cur_steps0 = 0, cur_rebuilds0 = 0;
   Clock::time_point cur_wall0;
   std::vector<double> ovbuf;
 
@@ -120,6 +120,7 @@ struct Runner {
     cur.rest_stage = rest_stage;
     cur_t0 = w.time();
     cur_steps0 = w.steps();
+    cur_rebuilds0 = w.stats().rebuilds;
     cur_wall0 = Clock::now();
     w.reset_peak_overlap();
   }
@@ -141,6 +142,12 @@ struct Runner {
     spdlog::info("stage {} (layer {}): {:.4f} s simulated, {} steps, {:.1f} s wall; overlap/r max {:.3f}, p99 {:.3f}{}",
                  cur.name, cur.layer, cur.sim_time_s, cur.steps, cur.wall_s, cur.max_overlap_fraction,
                  cur.p99_overlap_fraction, cur.rest_stage ? (cur.at_rest ? "; at rest" : "; NOT at rest") : "");
+    // what a step of this stage costs: the list rebuilds and, at its end, contacts and list entries
+    const double ns = static_cast<double>(std::max<std::size_t>(1, w.num_spheres()));
+    spdlog::debug("stage {}: {} list rebuild(s); at the end per sphere {:.2f} contacts (sphere-sphere), {:.2f} wall "
+                  "contacts, {:.2f} half-list entries",
+                  cur.name, w.stats().rebuilds - cur_rebuilds0, 2.0 * static_cast<double>(w.stats().contacts) / ns,
+                  static_cast<double>(w.stats().wall_contacts) / ns, static_cast<double>(w.stats().pairs) / ns);
     res.stages.push_back(cur);
   }
 
