@@ -2,8 +2,13 @@
 
 #include <sqlite3.h>
 
+#include <unistd.h>
+
+#include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "soilsweep/db/schema.hpp"
@@ -20,6 +25,30 @@ namespace {
   throw Error(msg);
 }
 
+// Whether this process may create files in the directory of `path`.
+bool writable_dir(const std::string& path) {
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  return access(dir.c_str(), W_OK | X_OK) == 0;
+}
+
+// file: URI of `path` opened read-only and immutable (RFC 3986 escapes for the characters a URI
+// path may not hold as they are).
+std::string immutable_uri(const std::string& path) {
+  const std::string abs = std::filesystem::absolute(path).string();
+  std::string uri = "file:";
+  for (const unsigned char c : abs) {
+    if (std::isalnum(c) || std::strchr("/-._~", c)) {
+      uri += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      uri += buf;
+    }
+  }
+  return uri + "?mode=ro&immutable=1";
+}
+
 void check(sqlite3* db, int rc, std::string_view what, std::string_view sql = {}) {
   if (rc != SQLITE_OK) fail(db, what, sql);
 }
@@ -34,10 +63,29 @@ double now_unix_s() {
 Database Database::open(const std::string& path, const OpenOptions& opt) {
   const bool ro = opt.mode == OpenMode::ReadOnly;
   if (ro && !std::filesystem::exists(path)) throw Error(path + ": no such database file");
+  // A WAL database (every database the service writes) needs PATH-shm beside it to be read, which
+  // SQLite creates on the first read. In a directory this process cannot write (a published catalogue
+  // on a read-only share, another user's files) it cannot, and every query failed with "attempt to
+  // write a readonly database". There no writer can be at work either (it would need the directory),
+  // so the file is opened as immutable: read as it is, without -shm. Unless a non-empty -wal beside
+  // it holds committed transactions, which immutable reading would skip: that is refused, with the fix.
+  std::string target = path;
+  int extra = 0;
+  if (ro && !writable_dir(path) && !std::filesystem::exists(path + "-shm")) {
+    std::error_code ec;
+    const auto wal = std::filesystem::file_size(path + "-wal", ec);
+    if (!ec && wal > 0) {
+      throw Error(path + ": its write-ahead log " + path + "-wal holds " + std::to_string(wal) +
+                  " bytes of transactions, and reading them needs write access to the directory (to create " +
+                  path + "-shm): open it once where it is writable, or copy it with `soilsweep backup`");
+    }
+    target = immutable_uri(path);
+    extra = SQLITE_OPEN_URI;
+  }
   sqlite3* raw = nullptr;
   const int flags = (ro ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
-                    SQLITE_OPEN_NOMUTEX;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
+                    SQLITE_OPEN_NOMUTEX | extra;
+  const int rc = sqlite3_open_v2(target.c_str(), &raw, flags, nullptr);
   if (rc != SQLITE_OK) {
     std::string msg = path + ": cannot open database: " + (raw ? sqlite3_errmsg(raw) : "out of memory");
     sqlite3_close(raw);

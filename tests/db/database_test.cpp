@@ -1,6 +1,12 @@
 // The database layer on real SQLite files: migrations, pragmas, read-only access, measurements.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <functional>
 
 #include "../common/fixtures.hpp"
 #include "soilsweep/db/database.hpp"
@@ -59,6 +65,89 @@ TEST(Database, ReadOnlyConnectionNeverWrites) {
   auto ro = db::Database::open(p, {db::OpenMode::ReadOnly});
   EXPECT_THROW(ro.exec("INSERT INTO measurements (name, imported_at) VALUES ('m', 1)"), db::Error);
   EXPECT_THROW(db::Database::open(dir / "missing.db", {db::OpenMode::ReadOnly}), db::Error);
+}
+
+// Runs fn in a child process that cannot write `dir` (mode 0555; as root, the child also drops to
+// nobody, whom the mode binds): its exit code, or -1 if it did not exit normally.
+int without_write_access(const std::string& dir, const std::function<int()>& fn) {
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec |
+                                        std::filesystem::perms::group_read | std::filesystem::perms::group_exec |
+                                        std::filesystem::perms::others_read | std::filesystem::perms::others_exec);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(90);
+    if (access(dir.c_str(), W_OK) == 0) _exit(91);  // the directory must not be writable here
+    int rc = 92;
+    try {
+      rc = fn();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "child: %s\n", e.what());
+      rc = 93;
+    }
+    _exit(rc);
+  }
+  int st = 0;
+  waitpid(pid, &st, 0);
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+// A copy of a.db (WAL mode, one measurement row) in a directory of its own, readable by everyone.
+std::string published_copy(TempDir& dir, const std::string& name, bool with_pending_wal) {
+  const std::filesystem::path src = dir / "src", pub = dir / name;
+  std::filesystem::create_directories(src);
+  std::filesystem::create_directories(pub);
+  auto w = db::Database::open((src / "a.db").string());
+  w.exec("INSERT INTO measurements (name, imported_at) VALUES ('m', 1)");
+  if (with_pending_wal) {
+    // as a writer that crashed: the last transaction committed to a.db-wal, not yet checkpointed
+    w.exec("PRAGMA wal_autocheckpoint = 0");
+    w.exec("INSERT INTO measurements (name, imported_at) VALUES ('m2', 2)");
+    std::filesystem::copy_file(src / "a.db-wal", pub / "a.db-wal");
+  } else {
+    w.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  }
+  std::filesystem::copy_file(src / "a.db", pub / "a.db");
+  for (const auto& f : std::filesystem::directory_iterator(pub))
+    std::filesystem::permissions(f.path(), std::filesystem::perms::owner_read | std::filesystem::perms::group_read |
+                                               std::filesystem::perms::others_read);
+  std::filesystem::permissions(dir.path(), std::filesystem::perms::owner_all | std::filesystem::perms::others_exec,
+                               std::filesystem::perm_options::replace);
+  return (pub / "a.db").string();
+}
+
+// A WAL database in a directory the reader cannot write (a published catalogue): SQLite cannot create
+// its -shm there, so it is read as immutable; before, every query failed with "attempt to write a
+// readonly database".
+TEST(Database, ReadOnlyOpenReadsAWalDatabaseInADirectoryItCannotWrite) {
+  TempDir dir("db");
+  const std::string p = published_copy(dir, "pub", false);
+  const int rc = without_write_access(std::filesystem::path(p).parent_path().string(), [&] {
+    auto ro = db::Database::open(p, {db::OpenMode::ReadOnly});
+    auto st = ro.prepare("SELECT COUNT(*) FROM measurements");
+    return st.step() && st.i64(0) == 1 ? 0 : 1;
+  });
+  EXPECT_EQ(rc, 0) << "1: wrong row count, 93: open or query threw (see stderr)";
+  EXPECT_FALSE(std::filesystem::exists(p + "-shm"));
+}
+
+// The same with committed transactions still in the -wal: an immutable read would skip them, so the
+// open is refused with a line naming the file and the fix; nothing is written.
+TEST(Database, ReadOnlyOpenRefusesAPendingWalItCannotRead) {
+  TempDir dir("db");
+  const std::string p = published_copy(dir, "pub", true);
+  const auto size = std::filesystem::file_size(p + "-wal");
+  ASSERT_GT(size, 0u);
+  const int rc = without_write_access(std::filesystem::path(p).parent_path().string(), [&] {
+    try {
+      db::Database::open(p, {db::OpenMode::ReadOnly});
+    } catch (const db::Error& e) {
+      const std::string m = e.what();
+      return m.find(p + "-wal") != std::string::npos && m.find("soilsweep backup") != std::string::npos ? 0 : 2;
+    }
+    return 1;
+  });
+  EXPECT_EQ(rc, 0) << "1: opened (would read without the -wal's transactions), 2: message without the file or the fix";
+  EXPECT_EQ(std::filesystem::file_size(p + "-wal"), size);
 }
 
 TEST(Database, SubmitIsOneTransaction) {
