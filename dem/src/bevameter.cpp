@@ -14,6 +14,7 @@
 #include "soilsweep/dem/engine.hpp"
 #include "soilsweep/dem/world.hpp"
 #include "bed_file.hpp"
+#include "stage_recorder.hpp"
 
 namespace soilsweep::dem {
 
@@ -106,50 +107,12 @@ struct Runner {
     return z;
   }
 
-  // ---- stage bookkeeping (PHYSICS.md 13, 3.8) -------------------------------------------------
-  StageReport cur;
-  double cur_t0 = 0;
-  std::int64_t cur_steps0 = 0, cur_rebuilds0 = 0;
-  Clock::time_point cur_wall0;
-  std::vector<double> ovbuf;
-
-  void begin_stage(const char* name, int layer, bool rest_stage) {
-    cur = StageReport{};
-    cur.name = name;
-    cur.layer = layer;
-    cur.rest_stage = rest_stage;
-    cur_t0 = w.time();
-    cur_steps0 = w.steps();
-    cur_rebuilds0 = w.stats().rebuilds;
-    cur_wall0 = Clock::now();
-    w.reset_peak_overlap();
-  }
-  // 99th percentile of overlap / radius over the active contacts now; the stage keeps the largest.
-  void sample_overlaps() {
-    ovbuf.clear();
-    w.contact_overlap_fractions(ovbuf);
-    if (ovbuf.empty()) return;
-    const auto k = static_cast<std::ptrdiff_t>(std::floor(0.99 * static_cast<double>(ovbuf.size() - 1)));
-    std::nth_element(ovbuf.begin(), ovbuf.begin() + k, ovbuf.end());
-    cur.p99_overlap_fraction = std::max(cur.p99_overlap_fraction, ovbuf[static_cast<std::size_t>(k)]);
-  }
-  void end_stage() {
-    sample_overlaps();
-    cur.sim_time_s = w.time() - cur_t0;
-    cur.wall_s = seconds_since(cur_wall0);
-    cur.steps = w.steps() - cur_steps0;
-    cur.max_overlap_fraction = w.stats().peak_overlap_fraction;
-    spdlog::info("stage {} (layer {}): {:.4f} s simulated, {} steps, {:.1f} s wall; overlap/r max {:.3f}, p99 {:.3f}{}",
-                 cur.name, cur.layer, cur.sim_time_s, cur.steps, cur.wall_s, cur.max_overlap_fraction,
-                 cur.p99_overlap_fraction, cur.rest_stage ? (cur.at_rest ? "; at rest" : "; NOT at rest") : "");
-    // what a step of this stage costs: the list rebuilds and, at its end, contacts and list entries
-    const double ns = static_cast<double>(std::max<std::size_t>(1, w.num_spheres()));
-    spdlog::debug("stage {}: {} list rebuild(s); at the end per sphere {:.2f} contacts (sphere-sphere), {:.2f} wall "
-                  "contacts, {:.2f} half-list entries",
-                  cur.name, w.stats().rebuilds - cur_rebuilds0, 2.0 * static_cast<double>(w.stats().contacts) / ns,
-                  static_cast<double>(w.stats().wall_contacts) / ns, static_cast<double>(w.stats().pairs) / ns);
-    res.stages.push_back(cur);
-  }
+  // ---- stage bookkeeping (stage_recorder.hpp; PHYSICS.md 13, 3.8) -------------------------------
+  StageRecorder rec{w};
+  StageReport& cur = rec.cur;  // the running stage's report (the rest criterion fills its balance)
+  void begin_stage(const char* name, int layer, bool rest_stage) { rec.begin(name, layer, rest_stage); }
+  void sample_overlaps() { rec.sample_overlaps(); }
+  void end_stage() { res.stages.push_back(rec.end()); }
 
   double bed_mass() const {
     double mass = 0;
