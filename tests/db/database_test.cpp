@@ -68,7 +68,9 @@ TEST(Database, ReadOnlyConnectionNeverWrites) {
 }
 
 // Runs fn in a child process that cannot write `dir` (mode 0555; as root, the child also drops to
-// nobody, whom the mode binds): its exit code, or -1 if it did not exit normally.
+// nobody, whom the mode binds): its exit code, or -1 if it did not exit normally; 90 / 91 when no such
+// child can be made here (setuid refused, e.g. a container without CAP_SETUID; the directory still
+// writable): the tests then skip.
 int without_write_access(const std::string& dir, const std::function<int()>& fn) {
   std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec |
                                         std::filesystem::perms::group_read | std::filesystem::perms::group_exec |
@@ -126,6 +128,7 @@ TEST(Database, ReadOnlyOpenReadsAWalDatabaseInADirectoryItCannotWrite) {
     auto st = ro.prepare("SELECT COUNT(*) FROM measurements");
     return st.step() && st.i64(0) == 1 ? 0 : 1;
   });
+  if (rc == 90 || rc == 91) GTEST_SKIP() << "no reader without write access can be made here (exit " << rc << ")";
   EXPECT_EQ(rc, 0) << "1: wrong row count, 93: open or query threw (see stderr)";
   EXPECT_FALSE(std::filesystem::exists(p + "-shm"));
 }
@@ -146,6 +149,7 @@ TEST(Database, ReadOnlyOpenRefusesAPendingWalItCannotRead) {
     }
     return 1;
   });
+  if (rc == 90 || rc == 91) GTEST_SKIP() << "no reader without write access can be made here (exit " << rc << ")";
   EXPECT_EQ(rc, 0) << "1: opened (would read without the -wal's transactions), 2: message without the file or the fix";
   EXPECT_EQ(std::filesystem::file_size(p + "-wal"), size);
 }
