@@ -37,3 +37,8 @@ add_executable(calibrate_replay calibrate_replay.cpp)
 target_link_libraries(calibrate_replay PRIVATE soilsweep_analysis soilsweep_scheduler soilsweep_flags)
 target_compile_definitions(calibrate_replay PRIVATE SOILSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SOILSWEEP_SHARED_DIR="${PROJECT_SOURCE_DIR}/data/shared")
+
+# Cache-line transfer time between two cores (bench/README.md "Two vCPUs of unequal speed").
+find_package(Threads REQUIRED)
+add_executable(core_latency core_latency.cpp)
+target_link_libraries(core_latency PRIVATE Threads::Threads soilsweep_flags)
