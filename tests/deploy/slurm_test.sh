@@ -2,7 +2,8 @@
 # The two deploy/slurm forms on a real Slurm (Debian 12's slurm-wlm 22.05 + munge): a one-node
 # cluster started by PID in a private directory (slurm_cluster.sh), the tiny sweep
 # (sweeps/tiny.textproto, 8 jobs), and what a cluster does to a job:
-#   A  one allocation, CURVE keys at the documented default path: scancel --signal=TERM of the whole
+#   A  one allocation, CURVE keys at the documented default path, tiny-slow.textproto (tiny's 8 jobs at a
+#      smaller step, so that a lease outlasts the status that shows it): scancel --signal=TERM of the whole
 #      job mid-sweep (FAILED, exit 3: unfinished), resubmitted; there kill -9 of a worker once nothing
 #      is queued: the other worker stays for its job (COMPLETED, 8 results)
 #   B  one allocation, SOILSWEEP_KEYS=none: the time limit's warning signal mid-job (the job's exit
@@ -98,7 +99,7 @@ wait_end() {  # wait_end JOBID...: every job (array task) is in a final state
 client_keys() {  # client options for the run directory RUN (keys in RUN/keys, or none)
   [ -d "$1/keys" ] && echo "--curve-secret $1/keys/client.key_secret --curve-server-key $1/keys/scheduler.key"
 }
-sweep_of() { case $1 in "$work"/C*) echo tiny-16 ;; *) echo tiny ;; esac; }  # sweep_of RUN: its sweep's name
+sweep_of() { case $1 in "$work"/C*) echo tiny-16 ;; "$work"/A*) echo tiny-slow ;; *) echo tiny ;; esac; }  # sweep_of RUN: its sweep's name
 jobs_of() { case $1 in "$work"/[BC]*) echo 16 ;; *) echo 8 ;; esac; }      # jobs_of RUN: its sweep's job count
 sched_status() {  # sched_status RUN [--json]: the running scheduler's status (via scheduler.host)
   local ep
@@ -187,7 +188,7 @@ expect_clean "E" "$work/E" "$e1" "$e2" "$e3"
 mkdir -p "$work/A" "$work/B" "$work/C"
 # A: keys made where the docs say (the scripts' default: $SLURM_SUBMIT_DIR/soilsweep-run/keys)
 (cd "$work/A" && "$src/deploy/slurm/make-keys.sh" soilsweep-run/keys "$bin" >/dev/null)
-a1=$(submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
+a1=$(SWEEP=$here/tiny-slow.textproto submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
 # B: no keys, one worker, a one-minute limit whose warning (B:TERM when 59 s are left) comes at
 # slurmctld's next time-limit check, within its 30 s period: mid-sweep (one worker needs longer: the
 # 16 jobs of tiny-16, ~45 s of one core (its time step is 0.4 of tiny's); the 8 of tiny ended first)
@@ -227,7 +228,7 @@ unfinished_kept "$r" 1 && ok "A: '$r' (results distinct jobs done leased): hande
 expect_clean "A after the drain" "$ra" "$a1"
 # The resubmission's lease grace is longer than the other worker's last job, so that this worker runs
 # out of work while the killed one's lease is still pending (it must not leave then).
-a2=$(SOILSWEEP_SCHEDULER_ARGS="--lease-grace $A_LEASE_GRACE_S --resume-grace 4 --stop-wait 3" \
+a2=$(SWEEP=$here/tiny-slow.textproto SOILSWEEP_SCHEDULER_ARGS="--lease-grace $A_LEASE_GRACE_S --resume-grace 4 --stop-wait 3" \
   submit_sweep "$work/A" --ntasks=2 --cpus-per-task=1)
 # A (d) in the one-allocation form, watched in the background: once nothing is queued, kill -9 a
 # worker that holds a lease; the other (--until-empty) has run out of work (or does once its own job
