@@ -41,8 +41,7 @@ const char* stage_name(Stage s) {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// Clock and seconds_since: stage_recorder.hpp
 
 // Assumed solid fraction of a settled bed, used only to choose how many particles to insert.
 constexpr double kSettledSolidFraction = 0.58;

@@ -16,8 +16,10 @@
 
 namespace soilsweep::dem {
 
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
 struct StageRecorder {
-  using Clock = std::chrono::steady_clock;
 
   explicit StageRecorder(World& world) : w(world) {}
 
@@ -48,7 +50,7 @@ struct StageRecorder {
   const StageReport& end() {
     sample_overlaps();
     cur.sim_time_s = w.time() - t0_;
-    cur.wall_s = std::chrono::duration<double>(Clock::now() - wall0_).count();
+    cur.wall_s = seconds_since(wall0_);
     cur.steps = w.steps() - steps0_;
     cur.max_overlap_fraction = w.stats().peak_overlap_fraction;
     spdlog::info("stage {} (layer {}): {:.4f} s simulated, {} steps, {:.1f} s wall; overlap/r max {:.3f}, p99 {:.3f}{}",
