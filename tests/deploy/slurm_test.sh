@@ -241,14 +241,7 @@ queue_empty_busy_worker() {  # prints a worker that holds a lease while nothing 
   local st w
   st=$(sched_status "$ra") || return 1
   grep -q "^sweep .*, 0 queued," <<<"$st" || return 1
-  # The worker line also shows its job's progress ("ID: 1/1 busy  KEY STAGE 0.95/1.27 s, ..."): a job
-  # in its last tenth may end before the kill lands, leaving no lease to re-queue, so it is not chosen.
-  local line
-  for w in "$node-$a2-0" "$node-$a2-1"; do
-    line=$(grep "^  $w: 1/1 busy" <<<"$st") || continue
-    awk '{for (i = 1; i < NF; ++i) if ($(i + 1) == "s," && $i ~ /^[0-9.]+\/[0-9.]+$/) {split($i, f, "/"); exit !(f[2] > 0 && f[1] / f[2] < 0.9)}
-      exit 1}' <<<"$line" && { echo "$w"; return 0; }
-  done
+  for w in "$node-$a2-0" "$node-$a2-1"; do grep -q "^  $w: 1/1 busy" <<<"$st" && { echo "$w"; return 0; }; done
   return 1
 }
 (
