@@ -162,6 +162,21 @@ submit_array() {  # submit_array RUN_DIR SWEEP_FILE SBATCH_ARGS...: job id of th
   (cd "$1" && sbatch --parsable --output="$1/job-%A_%a.out" "${@:3}" "$src/deploy/slurm/soilsweep-array.sbatch" "$2")
 }
 worker_pid() { pgrep -f "soilsweep worker .*--id $1( |$)" | head -n 1; }  # worker_pid WORKER_ID
+# kill_leased RUN WORKER_ID: kill -9 the worker only if it still holds a lease once stopped. A status
+# that shows it busy can be a few ms old, and a kill that lands just after its job ended finds no lease
+# to lose (CI at fe481c8: the kill came 90 ms after the job's result was stored). SIGSTOP freezes the
+# worker (its ZeroMQ thread too), so no result leaves it after the stop; a result sent just before it
+# reaches the scheduler within the pause, and a second status then no longer shows the worker busy: it
+# is let go (SIGCONT) and the caller waits for the next chance.
+kill_leased() {
+  local p
+  p=$(worker_pid "$2") && [ -n "$p" ] || return 1
+  kill -STOP "$p" 2>/dev/null || return 1
+  sleep 0.3
+  if holds_lease "$1" "$2"; then kill -9 "$p" && return 0; fi
+  kill -CONT "$p" 2>/dev/null
+  return 1
+}
 node=$(hostname -s)
 
 # --- E: keys missing, in both forms: exit 2 at once, naming the file (point 1) -----------------
@@ -245,8 +260,9 @@ queue_empty_busy_worker() {  # prints a worker that holds a lease while nothing 
   return 1
 }
 (
-  wait_for "$EVENT_S" "A: queue empty, a worker busy" eval 'victim=$(queue_empty_busy_worker)' || exit 0
-  p=$(worker_pid "$victim") && kill -9 "$p" && echo "$victim" >"$work/A/killed"
+  wait_for "$EVENT_S" "A: queue empty, a worker busy and killed holding its lease" \
+    eval 'victim=$(queue_empty_busy_worker) && kill_leased "$ra" "$victim"' || exit 0
+  echo "$victim" >"$work/A/killed"
 ) &
 a_killer=$!
 # C: task wc2 or wc3 takes over the scheduler (a second scheduler log); (d) kill -9 of the other's
@@ -257,11 +273,8 @@ c_host2=$(new_host)
 c_lost=$wc2
 [ "$c_host2" = "$wc2" ] && c_lost=$wc3
 echo "slurm_test: C task ${c}_$c_host2 took over; killing the worker of ${c}_$c_lost"
-if wait_for "$EVENT_S" "C: task $c_lost holds a lease" holds_lease "$work/C" "$node-${c}_$c_lost"; then
-  p=$(worker_pid "$node-${c}_$c_lost")
-  echo "slurm_test: kill -9 $p: $(tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null | cut -c1-120)"
-  kill -9 "$p" || fail "C: no worker process of ${c}_$c_lost to kill"
-fi
+wait_for "$EVENT_S" "C: task $c_lost killed holding a lease" kill_leased "$work/C" "$node-${c}_$c_lost" \
+  && echo "slurm_test: killed the worker of ${c}_$c_lost (kill -9) while it held a lease"
 wait_end "$b1"
 expect_state "$b1" "B (b) time limit mid-job" "FAILED 3:0|TIMEOUT 0:[0-9]+"
 r=$(results "$work/B")
