@@ -51,7 +51,8 @@ struct Reader {
   const char* p;
   const char* end;
   const std::string& what;
-  bool mixed_file = false;  // the file's contact histories are float (the header's law word)
+  bool mixed_file = false;          // the file's contact histories are float (the header's law word: 256)
+  bool float_records_file = false;  // its sphere records are float (512; mixed files before them: double)
   [[noreturn]] void bad(const std::string& why) const { throw Error(what + ": checkpoint " + why); }
   template <class T>
   void pod(T& v) {
@@ -98,6 +99,30 @@ void hist(Reader& io, ContactHistory& h) {
   for (std::size_t k = 0; k < n; ++k) h.put(k, io.mixed_file ? static_cast<double>(f[k]) : d[k]);
 }
 
+// The sphere records as they are stored (the run's precision), converted as the histories are.
+template <template <class> class R>
+void recs(Writer& io, SphereRecords<R>& v) {
+  v.visit([&](auto& vec) { io.vec(vec); });
+}
+template <template <class> class R>
+void recs(Reader& io, SphereRecords<R>& v) {
+  if (io.float_records_file == v.mixed()) {
+    v.visit([&](auto& vec) { io.vec(vec); });
+    return;
+  }
+  if (io.float_records_file) {
+    std::vector<R<float>> f;
+    io.vec(f);
+    v.resize(f.size());
+    for (std::size_t k = 0; k < f.size(); ++k) v.put(k, R<double>::from(f[k]));
+  } else {
+    std::vector<R<double>> d;
+    io.vec(d);
+    v.resize(d.size());
+    for (std::size_t k = 0; k < d.size(); ++k) v.put(k, d[k]);
+  }
+}
+
 }  // namespace
 
 // The arrays of the state, in file order: one list for writing and reading.
@@ -110,7 +135,7 @@ void World::visit_arrays(IO& io) {
   io.vec(btmpl_); io.vec(sbeg_); io.vec(bmat_); io.vec(id_);
   io.pod(next_id_);
   io.pod(sorted_at_rebuild_);
-  io.vec(pos_); io.vec(kin_); io.vec(off_); io.vec(smat_); io.vec(xbuild_); io.vec(sbody_);
+  io.vec(pos_); recs(io, kin_); io.vec(off_); io.vec(smat_); io.vec(xbuild_); io.vec(sbody_);
   io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); hist(io, ph_);
   io.vec(wi_); io.vec(wg_); io.vec(wact_); hist(io, wh_);
   io.vec(row_split_); io.vec(wall_split_);
@@ -164,6 +189,7 @@ void World::load_state(const std::string& in, const std::string& what) {
   if (dt != s_.dt || (law & 255) != (law_word() & 255) || req != requested_threads_)
     r.bad("was written with another time step, contact law or thread count");
   r.mixed_file = (law & 256) != 0;
+  r.float_records_file = (law & 512) != 0;
   std::vector<GeometryMotion> gm;
   r.vec(gm);
   if (gm.size() != geoms_.size()) r.bad("geometry count differs");

@@ -104,7 +104,7 @@ inline void rolling_torques(const V3& oa, const V3& ob, const V3& n, double ai, 
   mrj = StandardRolling::torque(mu_r, fn, V3{ob.x + aj * n.x, ob.y + aj * n.y, ob.z + aj * n.z});
 }
 
-template <bool Rolling>
+template <bool Rolling, class S>
 inline void World::add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri,
                             double mrj, std::vector<Remote>& remote) {
   const V3 nxF = cross(n, F);
@@ -113,7 +113,7 @@ inline void World::add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F,
   if constexpr (Rolling) r.mr += mri;
   else mrj = 0;
   if (j < i1) {  // j is this thread's
-    SphereAcc& B = acc_[static_cast<std::size_t>(j)];
+    SphereAccT<S>& B = acc_.data<S>()[j];
     B.fx -= F.x; B.fy -= F.y; B.fz -= F.z;
     B.tx -= aj * nxF.x; B.ty -= aj * nxF.y; B.tz -= aj * nxF.z;
     if constexpr (Rolling) accm_[static_cast<std::size_t>(j)] += mrj;
@@ -121,9 +121,9 @@ inline void World::add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F,
     remote.push_back({j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj});
   }
 }
-template <bool Rolling>
+template <bool Rolling, class S>
 inline void World::end_row(const RowSums& r, int i) {
-  SphereAcc& A = acc_[static_cast<std::size_t>(i)];
+  SphereAccT<S>& A = acc_.data<S>()[i];
   A.fx += r.fx; A.fy += r.fy; A.fz += r.fz; A.tx += r.tx; A.ty += r.ty; A.tz += r.tz;
   if constexpr (Rolling) accm_[static_cast<std::size_t>(i)] += r.mr;
 }
@@ -131,11 +131,11 @@ inline void World::end_row(const RowSums& r, int i) {
 template <ContactLaw L, bool Periodic, bool Rolling, class HT>
 void World::pair_forces(int tid) {
   constexpr int H = history_size<L>();
-  SphereAcc* acc = acc_.data();
+  SphereAccT<HT>* acc = acc_.data<HT>();
   std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
   remote.clear();
   const SpherePos* pos = pos_.data();
-  const SphereKin* kin = kin_.data();
+  const SphereKinT<HT>* kin = kin_.data<HT>();
   const std::uint8_t* smat = smat_.data();
   const int* pj = pj_.data();
   HT* ph = ph_.data<HT>();
@@ -157,7 +157,7 @@ void World::pair_forces(int tid) {
   const int i0 = row_split_[static_cast<std::size_t>(tid)], i1 = row_split_[static_cast<std::size_t>(tid) + 1];
   for (int i = i0; i < i1; ++i) {
     const SpherePos& a = pos[i];
-    const SphereKin& ka = kin[i];
+    const SphereKin ka = SphereKin::from(kin[i]);  // widened: all arithmetic in double
     const PairParams* pa = pp + static_cast<std::size_t>(smat[i]) * nm;
     RowSums sums;
     const int k1 = row_[static_cast<std::size_t>(i) + 1];
@@ -180,7 +180,7 @@ void World::pair_forces(int tid) {
       if constexpr (std::is_same_v<HT, double>) h = hs;
       else for (int q = 0; q < H; ++q) hd[q] = hs[q];
       ++ncont;
-      const SphereKin& kb = kin[j];
+      const SphereKin kb = SphereKin::from(kin[j]);
       const double dist = std::sqrt(d2), inv = 1.0 / dist;
       ContactGeom g;
       g.n = {dx * inv, dy * inv, dz * inv};
@@ -203,9 +203,9 @@ void World::pair_forces(int tid) {
       if constexpr (Rolling)
         rolling_torques(off_[static_cast<std::size_t>(i)], off_[static_cast<std::size_t>(j)], g.n, ai, aj, pab.mu_r, fn,
                         mri, mrj);
-      add_pair<Rolling>(sums, j, i1, g.n, F, ai, aj, mri, mrj, remote);
+      add_pair<Rolling, HT>(sums, j, i1, g.n, F, ai, aj, mri, mrj, remote);
     }
-    end_row<Rolling>(sums, i);
+    end_row<Rolling, HT>(sums, i);
   }
   tmax_[static_cast<std::size_t>(tid)] = maxov;
   tmax_sphere_[static_cast<std::size_t>(tid)] = maxs;
@@ -224,8 +224,8 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
   remote.clear();
   const SpherePos* pos = pos_.data();
-  const SphereKin* kin = kin_.data();
-  const SphereAcc* acc = acc_.data();
+  const SphereKinT<HT>* kin = kin_.data<HT>();
+  const SphereAccT<HT>* acc = acc_.data<HT>();
   const double* accm = accm_.data();
   const V3* off = off_.data();
   const int* pj = pj_.data();
@@ -286,8 +286,8 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     // gather the touching entries' velocities and histories; the records phase (3) adds into (j's
     // accumulator, and its offset for the rolling torque) are fetched now, while the kernel runs
     for (int c = 0; c < n; ++c) {
-      const SphereKin& ka = kin[B.i[c]];
-      const SphereKin& kb = kin[B.j[c]];
+      const SphereKin ka = SphereKin::from(kin[B.i[c]]);  // widened: all arithmetic in double
+      const SphereKin kb = SphereKin::from(kin[B.j[c]]);
       __builtin_prefetch(acc + B.j[c], 1);
       if constexpr (Rolling) {
         __builtin_prefetch(accm + B.j[c], 1);
@@ -319,10 +319,10 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
         HT* h = ph + static_cast<std::size_t>(B.k[c]) * H;
         for (int q = 0; q < H; ++q) h[q] = static_cast<HT>(B.h[q][c]);
         if (B.ovf[c] > maxov) { maxov = B.ovf[c]; maxs = i; }
-        add_pair<Rolling>(sums, B.j[c], i1, V3{B.nx[c], B.ny[c], B.nz[c]}, V3{B.fx[c], B.fy[c], B.fz[c]}, B.ai[c],
+        add_pair<Rolling, HT>(sums, B.j[c], i1, V3{B.nx[c], B.ny[c], B.nz[c]}, V3{B.fx[c], B.fy[c], B.fz[c]}, B.ai[c],
                           B.aj[c], B.oix[c], B.ojx[c], remote);
       }
-      end_row<Rolling>(sums, i);
+      end_row<Rolling, HT>(sums, i);
     }
     ib = ie;
   }
@@ -334,7 +334,7 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
 template <ContactLaw L, bool Rolling, class HT>
 void World::wall_forces(int tid) {
   constexpr int H = history_size<L>();
-  SphereAcc* acc = acc_.data();
+  SphereAccT<HT>* acc = acc_.data<HT>();
   double* accm = Rolling ? accm_.data() : nullptr;
   V3* ga = gacc_.data() + static_cast<std::size_t>(tid) * geoms_.size() * 2;
   const double dt = s_.dt;
@@ -371,7 +371,7 @@ void World::wall_forces(int tid) {
     g.ri = a.r;
     g.rj = 0;
     g.rstar = a.r;
-    const SphereKin& ka = kin_[static_cast<std::size_t>(i)];
+    const SphereKin ka = SphereKin::from(kin_.data<HT>()[i]);
     g.mstar = ka.m;
     const V3 arm = c - x;  // sphere centre -> contact point
     g.vrel = V3{ka.vx, ka.vy, ka.vz} + cross(V3{ka.wx, ka.wy, ka.wz}, arm) - G.velocity;
@@ -383,7 +383,7 @@ void World::wall_forces(int tid) {
     const double ovf = delta / a.r;
     if (ovf > maxov) { maxov = ovf; maxs = i; }
     const V3 t = cross(arm, F);
-    SphereAcc& A = acc[i];
+    SphereAccT<HT>& A = acc[i];
     A.fx += F.x; A.fy += F.y; A.fz += F.z;
     A.tx += t.x; A.ty += t.y; A.tz += t.z;
     if constexpr (Rolling) accm[i] += contact::StandardRolling::torque(p.mu_r, fn, off_[static_cast<std::size_t>(i)] + arm);
@@ -458,7 +458,7 @@ void World::compute_forces() {
     if (!zeroed) {
 #pragma omp for schedule(static)
       for (std::int64_t s = 0; s < static_cast<std::int64_t>(ns); ++s) {
-        acc_[static_cast<std::size_t>(s)] = {};
+        acc_.zero(static_cast<std::size_t>(s));
         if (rolling) accm_[static_cast<std::size_t>(s)] = 0;
       }
     }
@@ -467,14 +467,18 @@ void World::compute_forces() {
     if (T > 1) {  // the earlier threads' contributions to this thread's spheres, in thread and entry order
 #pragma omp barrier
       const int i0 = row_split_[static_cast<std::size_t>(t)], i1 = row_split_[static_cast<std::size_t>(t) + 1];
-      for (int u = 0; u < t; ++u)
-        for (const Remote& r : remote_[static_cast<std::size_t>(u)]) {
-          if (r.j < i0 || r.j >= i1) continue;
-          SphereAcc& B = acc_[static_cast<std::size_t>(r.j)];
-          B.fx -= r.fx; B.fy -= r.fy; B.fz -= r.fz;
-          B.tx -= r.tx; B.ty -= r.ty; B.tz -= r.tz;
-          if (rolling) accm_[static_cast<std::size_t>(r.j)] += r.mroll;
-        }
+      auto apply = [&](auto* acc) {
+        for (int u = 0; u < t; ++u)
+          for (const Remote& r : remote_[static_cast<std::size_t>(u)]) {
+            if (r.j < i0 || r.j >= i1) continue;
+            auto& B = acc[r.j];
+            B.fx -= r.fx; B.fy -= r.fy; B.fz -= r.fz;
+            B.tx -= r.tx; B.ty -= r.ty; B.tz -= r.tz;
+            if (rolling) accm_[static_cast<std::size_t>(r.j)] += r.mroll;
+          }
+      };
+      if (acc_.mixed()) apply(acc_.data<float>());
+      else apply(acc_.data<double>());
     }
   }
   for (std::size_t g = 0; g < ng; ++g) {

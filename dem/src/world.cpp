@@ -20,6 +20,8 @@ World::World(const WorldSettings& s) : s_(s) {
   if (!(s_.dt > 0)) throw Error("time step must be > 0");
   if (!(s_.skin > 0)) throw Error("neighbour skin must be > 0");
   for (ContactHistory* h : {&ph_, &wh_, &oph_, &owh_}) h->set_precision(s_.precision);
+  kin_.set_precision(s_.precision);
+  acc_.set_precision(s_.precision);
 }
 
 int World::add_material(const Material& m) {
@@ -98,7 +100,7 @@ int World::add_body(int tmpl, double scale, int material, V3 X, Quat q, V3 V, V3
   blean_.push_back(is_lean(static_cast<std::size_t>(b)));
   for (std::size_t k = 0; k < t.offsets.size(); ++k) {
     pos_.push_back({0, 0, 0, t.radii[k] * scale});
-    kin_.push_back({});
+    kin_.resize(kin_.size() + 1);
     off_.push_back({});
     smat_.push_back(static_cast<std::uint8_t>(material));
     sbody_.push_back(b);
@@ -130,7 +132,7 @@ bool World::is_lean(std::size_t b) const {
 
 SphereState World::sphere(std::size_t s) const {
   const SpherePos& p = pos_[s];
-  const SphereKin& k = kin_[s];
+  const SphereKin k = kin_.get(s);
   const V3 o = off_[s];
   return {p.x, p.y, p.z, p.r, k.vx, k.vy, k.vz, k.m, k.wx, k.wy, k.wz, static_cast<double>(smat_[s]), o.x, o.y, o.z, 0};
 }
@@ -147,7 +149,7 @@ void World::update_sphere(std::size_t b, const M33& R) {
   if (t.offsets.size() == 1) {
     SpherePos& p = pos_[s0];
     p.x = X.x; p.y = X.y; p.z = X.z;
-    kin_[s0] = {V.x, V.y, V.z, m, W.x, W.y, W.z, blean_[b] ? 1.0 / Ib_[b].x : 0.0};
+    kin_.put(s0, {V.x, V.y, V.z, m, W.x, W.y, W.z, blean_[b] ? 1.0 / Ib_[b].x : 0.0});
     off_[s0] = {};
     return;
   }
@@ -156,7 +158,7 @@ void World::update_sphere(std::size_t b, const M33& R) {
     const V3 v = V + cross(W, o);
     SpherePos& p = pos_[s0 + k];
     p.x = X.x + o.x; p.y = X.y + o.y; p.z = X.z + o.z;
-    kin_[s0 + k] = {v.x, v.y, v.z, m, W.x, W.y, W.z, 0.0};
+    kin_.put(s0 + k, {v.x, v.y, v.z, m, W.x, W.y, W.z, 0.0});
     off_[s0 + k] = o;
   }
 }
@@ -170,7 +172,7 @@ void World::sync_lean_bodies() {
     if (!blean_[b]) continue;
     const auto s = static_cast<std::size_t>(sbeg_[b]);
     const SpherePos& p = pos_[s];
-    const SphereKin& k = kin_[s];
+    const SphereKin k = kin_.get(s);
     X_[b] = {p.x, p.y, p.z};
     V_[b] = {k.vx, k.vy, k.vz};
     W_[b] = {k.wx, k.wy, k.wz};
@@ -182,6 +184,11 @@ void World::sync_lean_bodies() {
 // rolling-torque limit with the angular velocity of the force evaluation), V += h F/m and
 // L += h T once per half kick, omega from L, X += dt V, Richardson step for q, skin check.
 void World::body_pass(Pass mode) {
+  if (kin_.mixed()) body_pass_t<float>(mode);
+  else body_pass_t<double>(mode);
+}
+template <class S>
+void World::body_pass_t(Pass mode) {
   const std::int64_t nb = static_cast<std::int64_t>(X_.size());
   const std::size_t ns = pos_.size();
   const int T = nthreads();
@@ -194,6 +201,8 @@ void World::body_pass(Pass mode) {
     acc_.resize(ns);
     if (rolling) accm_.resize(ns);
   }
+  SphereAccT<S>* const acc = acc_.data<S>();
+  SphereKinT<S>* const kin = kin_.data<S>();
   int rebuild = 0;
   std::int64_t fast = -1;
   // Blocks of kRotationBatch bodies: the moving anisotropic clumps of a block are rotated together, as
@@ -215,7 +224,7 @@ void World::body_pass(Pass mode) {
       for (std::size_t s = static_cast<std::size_t>(sbeg_[b]); s < static_cast<std::size_t>(sbeg_[b + 1]); ++s) {
         const double dx = pos_[s].x - xbuild_[s].x, dy = pos_[s].y - xbuild_[s].y, dz = pos_[s].z - xbuild_[s].z;
         if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
-        acc_[s] = {};
+        acc[s] = {};
         if (rolling) accm_[s] = 0;
       }
     };
@@ -229,13 +238,13 @@ void World::body_pass(Pass mode) {
         F = F_[b];
         Tq = T_[b];
       } else {
-        F = (lean ? kin_[s0].m : mass_[b]) * grav;
+        F = (lean ? static_cast<double>(kin[s0].m) : mass_[b]) * grav;
         Tq = {};
         double M = 0;
         for (std::size_t s = s0; s < s1; ++s) {
           V3 f{}, tq{};
           double m = 0;
-          const SphereAcc& a = acc_[s];
+          const SphereAccT<S>& a = acc[s];
           f += V3{a.fx, a.fy, a.fz};
           tq += V3{a.tx, a.ty, a.tz};
           if (rolling) m += accm_[s];
@@ -245,7 +254,7 @@ void World::body_pass(Pass mode) {
         }
         if (M > 0) {  // constant directional torque against the body's own spin, never reversing it
           // the angular velocity of the force evaluation: inside step() a lean body's is its record's
-          const V3 Wb = lean && mode != Pass::Gather ? V3{kin_[s0].wx, kin_[s0].wy, kin_[s0].wz} : W_[b];
+          const V3 Wb = lean && mode != Pass::Gather ? V3{kin[s0].wx, kin[s0].wy, kin[s0].wz} : W_[b];
           const double w = norm(Wb);
           if (w > 0) {
             const V3 what = Wb * (1.0 / w);
@@ -267,7 +276,7 @@ void World::body_pass(Pass mode) {
       if (mode == Pass::Gather) continue;
       if (lean) {
         SpherePos& p = pos_[s0];
-        SphereKin& k = kin_[s0];
+        SphereKinT<S>& k = kin[s0];
         // outside step() the body arrays hold the velocity (set_velocity writes only them)
         V3 V = kick2 ? V3{k.vx, k.vy, k.vz} : V_[b], L = L_[b];
         const double m = k.m;
@@ -297,7 +306,7 @@ void World::body_pass(Pass mode) {
         const V3 xb = xbuild_[s0];
         const double dx = X.x - xb.x, dy = X.y - xb.y, dz = X.z - xb.z;
         if (dx * dx + dy * dy + dz * dz > half_skin2) rebuild = 1;
-        acc_[s0] = {};
+        acc[s0] = {};
         if (rolling) accm_[s0] = 0;
         continue;
       }
@@ -405,7 +414,7 @@ double World::min_sphere_radius() const {
 
 std::size_t World::bytes_per_sphere() const {
   // SpherePos + SphereKin + accumulators + position at the last build + angular momentum + material
-  return sizeof(SpherePos) + sizeof(SphereKin) + sizeof(SphereAcc) + 2 * sizeof(V3) + 1;
+  return sizeof(SpherePos) + kin_.bytes_per_record() + acc_.bytes_per_record() + 2 * sizeof(V3) + 1;
 }
 std::size_t World::bytes_per_pair() const {
   const std::size_t h = s_.law == ContactLaw::Eepa ? 5 : 3;
@@ -424,7 +433,7 @@ void World::remove_bodies(const std::vector<char>& remove) {
     for (int s = sbeg_[b]; s < sbeg_[b + 1]; ++s) {
       const auto si = static_cast<std::size_t>(s);
       s_o2n[si] = static_cast<int>(ns);
-      pos_[ns] = pos_[si]; kin_[ns] = kin_[si]; off_[ns] = off_[si]; smat_[ns] = smat_[si];
+      pos_[ns] = pos_[si]; kin_.copy(ns, si); off_[ns] = off_[si]; smat_[ns] = smat_[si];
       xbuild_[ns] = xbuild_[si]; sbody_[ns] = static_cast<int>(nb);
       ++ns;
     }
@@ -494,7 +503,7 @@ void World::sort_spatially() {
   };
   perm(X_); perm(V_); perm(L_); perm(W_); perm(Ib_); perm(F_); perm(T_); perm(q_); perm(mass_); perm(scale_);
   perm(mroll_); perm(btmpl_); perm(bmat_); perm(blean_); perm(id_);
-  sperm(pos_); sperm(kin_); sperm(off_); sperm(smat_); sperm(xbuild_);
+  sperm(pos_); kin_.visit(sperm); sperm(off_); sperm(smat_); sperm(xbuild_);
   sbody_ = std::move(nsb); sbeg_ = std::move(nbeg);
   acc_zeroed_ = 0;
   remap_spheres(s_o2n, ns);

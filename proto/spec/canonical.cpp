@@ -25,10 +25,20 @@ std::string canonical_text(const pb::Message& msg) {
   return out;
 }
 
+namespace {
+// MIXED's state layout: since session 15 the sphere records (velocities, spins, accumulators) are float
+// too, not only the contact histories (engine 1.4's MIXED), so a MIXED job's results and beds differ
+// from those of the same engine version before; DOUBLE's keys stay as they were (its results did not
+// change, bit for bit).
+std::string layout_tail(const v1::SimSpec& s) {
+  return s.numerics().precision() == v1::MIXED ? "\nmixed=float-records" : "";
+}
+}  // namespace
+
 std::string job_key(const v1::SimSpec& s, const std::string& engine_version) {
   // The seed is part of the spec (numerics.seed); it is named again so that the key's inputs are explicit.
   return sha256_hex("soilsweep-job-v1\n" + canonical_text(s) + "\nseed=" + std::to_string(s.numerics().seed()) +
-                    "\nengine=" + engine_version);
+                    "\nengine=" + engine_version + layout_tail(s));
 }
 
 BedKeys bed_keys(const v1::SimSpec& s, int threads, const std::string& engine_version) {
@@ -42,7 +52,7 @@ BedKeys bed_keys(const v1::SimSpec& s, int threads, const std::string& engine_ve
   const double pre = b.bed().precompression_m(), speed = b.bed().compression_speed_m_s();
   b.mutable_bed()->clear_precompression_m();
   b.mutable_bed()->clear_compression_speed_m_s();
-  const std::string tail = "\nengine=" + engine_version;
+  const std::string tail = "\nengine=" + engine_version + layout_tail(s);
   BedKeys k;
   k.settled = sha256_hex("soilsweep-bed-settled-v1\n" + canonical_text(b) + tail);
   if (pre > 0) {

@@ -1,4 +1,5 @@
-// Mixed precision (numerics.precision, issue 22 item 1): the contact history stored in float. The
+// Mixed precision (numerics.precision, issue 22 item 1): the contact history and the sphere records
+// (velocities, spins, force and torque sums) stored in float. The
 // verification cases hold their analytic values in it; a bed in mixed precision is its own
 // deterministic trajectory, near the double one; checkpoints restore bit for bit within a precision and
 // convert across; the spec option reaches the engine and keeps the beds of the two precisions apart
@@ -49,6 +50,20 @@ TEST(Precision, MixedIsItsOwnDeterministicTrajectoryNearTheDoubleOne) {
   EXPECT_NE(state_hash(m1), state_hash(d));   // the history really is rounded to float
   EXPECT_LT(m1.bytes_per_pair(), d.bytes_per_pair());  // EEPA: 5 history values of 4 instead of 8 bytes
   EXPECT_EQ(d.bytes_per_pair() - m1.bytes_per_pair(), 5u * 4u);
+  // the sphere records are float too: SphereKin 64 -> 32 B, SphereAcc 48 -> 24 B per sphere
+  EXPECT_EQ(d.bytes_per_sphere() - m1.bytes_per_sphere(), 32u + 24u);
+  // and what the force loop reads of a sphere is float-valued: every moving sphere's velocity and spin
+  // is a float (a double record would hold digits below float resolution in almost every one)
+  std::size_t moving = 0, not_float = 0;
+  for (std::size_t s = 0; s < m1.num_spheres(); ++s) {
+    const SphereState st = m1.sphere(s);
+    if (st.vx == 0 && st.wx == 0) continue;
+    ++moving;
+    for (double v : {st.vx, st.vy, st.vz, st.wx, st.wy, st.wz, st.m})
+      if (static_cast<double>(static_cast<float>(v)) != v) ++not_float;
+  }
+  EXPECT_GT(moving, m1.num_spheres() / 4);
+  EXPECT_EQ(not_float, 0u);
   // the settled bed: the same height and the same load on the floor (the bed's weight, within its
   // resting fluctuation)
   const BedSummary a = summary(d), b = summary(m1);

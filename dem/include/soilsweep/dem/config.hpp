@@ -125,10 +125,13 @@ struct Bevameter {
   double unload_fraction = 0.0;           // unload until the force falls to this fraction of the peak
 };
 
-// Storage precision of the contact history (numerics.precision, issue 22 item 1). Double: every
+// Storage precision of the engine's state (numerics.precision, issue 22 item 1). Double: every
 // state array in double (the engine's results bit for bit as before the option). Mixed: the
-// per-contact history (tangential spring, EEPA's plastic overlap and its slot) is stored in float and
-// widened to double for the contact law; positions, velocities, forces and all arithmetic stay double.
+// per-contact history (tangential spring, EEPA's plastic overlap and its slot) and the sphere records
+// of the force loop (SphereKin: centre velocity, spin, mass, 1/I; SphereAcc: force and torque sums)
+// are stored in float and widened to double for all arithmetic; positions, the body arrays (clumps'
+// state, lean bodies' angular momentum) and the geometry sums stay double. A lean sphere's velocity
+// is integrated on its float record within a step() call (rounded once per step).
 enum class Precision { Double, Mixed };
 // The command-line spelling of a precision ("double", "mixed"; the spec's is DOUBLE, MIXED).
 inline const char* precision_name(Precision p) { return p == Precision::Mixed ? "mixed" : "double"; }

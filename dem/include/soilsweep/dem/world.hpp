@@ -24,8 +24,11 @@
 // 24 B of offset per sphere; rolling friction adds 8 B (rolling-torque accumulator).
 // Per pair-list entry: 4 (j) + 1 (active flag) + 8*H (history: H = 3 Hertz-Mindlin, 5 EEPA)
 // (+1 image code when periodic). Mixed precision (numerics.precision) stores the history in float:
-// 4*H, so 2.64 touching x 12 B = 32 B instead of 63 B per lean Hertz sphere-step (288 -> 256 B), and
-// 25 instead of 45 B per EEPA entry.
+// 4*H, so 2.64 touching x 12 B = 32 B instead of 63 B per lean Hertz sphere-step, and 25 instead of
+// 45 B per EEPA entry; and the sphere records in float: SphereKin 64 -> 32 B, SphereAcc 48 -> 24 B.
+// Mixed, a lean Hertz sphere-step: 202 - 56 = 146 B + 86 - 31 = 55 B of list = 201 B (target 200 B;
+// double 288 B). peer_bench prints bytes_per_sphere 193 -> 137 and bytes_per_pair 30 -> 18 (its
+// count leaves out the row start and the per-body bytes).
 #include <cstdint>
 #include <string>
 #include <type_traits>
@@ -111,16 +114,82 @@ struct SphereState {
   double wx, wy, wz, mat;    // body angular velocity, material index
   double ox, oy, oz, pad;    // world offset from the body centre of mass
 };
-// Hot per-sphere records of the force loop (see the byte budget above).
+// Hot per-sphere records of the force loop (see the byte budget above). Positions are always double
+// (a step moves a grain ~1e-8 m, below float resolution at 1 m); the kinematic record and the
+// accumulators are stored in the run's precision (S = double, or float in mixed precision), and all
+// arithmetic on them is double.
 struct SpherePos {  // 32 bytes: all a distance test reads
   double x, y, z, r;
 };
-struct alignas(64) SphereKin {  // 64 bytes (one cache line): read for touching pairs only
-  double vx, vy, vz, m;      // velocity of the sphere centre, mass of its body
-  double wx, wy, wz, inv_i;  // body angular velocity; 1/I for a lean body (unused for clumps)
+template <class S>
+struct alignas(8 * sizeof(S)) SphereKinT {  // 64 bytes (one cache line) in double, 32 in float: touching pairs only
+  S vx, vy, vz, m;      // velocity of the sphere centre, mass of its body
+  S wx, wy, wz, inv_i;  // body angular velocity; 1/I for a lean body (unused for clumps)
+  template <class U>
+  static SphereKinT from(const SphereKinT<U>& k) {
+    return {static_cast<S>(k.vx), static_cast<S>(k.vy), static_cast<S>(k.vz), static_cast<S>(k.m),
+            static_cast<S>(k.wx), static_cast<S>(k.wy), static_cast<S>(k.wz), static_cast<S>(k.inv_i)};
+  }
 };
-struct SphereAcc {  // 48 bytes per sphere
-  double fx, fy, fz, tx, ty, tz;  // force, torque about the sphere centre
+template <class S>
+struct SphereAccT {  // 48 bytes per sphere in double, 24 in float
+  S fx, fy, fz, tx, ty, tz;  // force, torque about the sphere centre
+  template <class U>
+  static SphereAccT from(const SphereAccT<U>& a) {
+    return {static_cast<S>(a.fx), static_cast<S>(a.fy), static_cast<S>(a.fz),
+            static_cast<S>(a.tx), static_cast<S>(a.ty), static_cast<S>(a.tz)};
+  }
+};
+using SphereKin = SphereKinT<double>;
+using SphereAcc = SphereAccT<double>;
+
+// An array of per-sphere records R<S> in the run's precision (as ContactHistory): the hot loops take
+// the typed array (data<S>(), S the history type of their instantiation); the rest of the engine goes
+// through get/put, which widen and round.
+template <template <class> class R>
+class SphereRecords {
+ public:
+  void set_precision(Precision p) { mixed_ = p == Precision::Mixed; d_.clear(); f_.clear(); }
+  bool mixed() const { return mixed_; }
+  std::size_t size() const { return mixed_ ? f_.size() : d_.size(); }
+  void resize(std::size_t n) {
+    if (mixed_) f_.resize(n);
+    else d_.resize(n);
+  }
+  R<double> get(std::size_t s) const { return mixed_ ? R<double>::from(f_[s]) : d_[s]; }
+  void put(std::size_t s, const R<double>& r) {
+    if (mixed_) f_[s] = R<float>::from(r);
+    else d_[s] = r;
+  }
+  void zero(std::size_t s) {
+    if (mixed_) f_[s] = {};
+    else d_[s] = {};
+  }
+  void copy(std::size_t to, std::size_t from) {
+    if (mixed_) f_[to] = f_[from];
+    else d_[to] = d_[from];
+  }
+  template <class Fn>
+  void visit(Fn&& fn) {  // fn(the stored vector)
+    if (mixed_) fn(f_);
+    else fn(d_);
+  }
+  template <class S>
+  R<S>* data() {
+    if constexpr (std::is_same_v<S, float>) return f_.data();
+    else return d_.data();
+  }
+  template <class S>
+  std::vector<R<S>>& vec() {
+    if constexpr (std::is_same_v<S, float>) return f_;
+    else return d_;
+  }
+  std::size_t bytes_per_record() const { return mixed_ ? sizeof(R<float>) : sizeof(R<double>); }
+
+ private:
+  bool mixed_ = false;
+  std::vector<R<double>> d_;
+  std::vector<R<float>> f_;
 };
 
 // The touching entries of a block of rows, as arrays (pair_forces_batched): inputs gathered from
@@ -257,16 +326,19 @@ class World {
   void update_sphere(std::size_t b, const M33& R);  // R = qmatrix(q_[b]) (unused for one-sphere bodies)
   template <class IO>
   void visit_arrays(IO& io);
-  // the checkpoint header's law word: the contact law, plus 256 in mixed precision (a double run's
-  // files are byte for byte those of before the option)
+  // the checkpoint header's law word: the contact law, plus 256 + 512 in mixed precision (float
+  // histories, float sphere records; files of engine 1.4's mixed precision, 256 alone, have double
+  // records and are converted; a double run's files are byte for byte those of before the option)
   std::int32_t law_word() const {
-    return static_cast<std::int32_t>(s_.law) + (s_.precision == Precision::Mixed ? 256 : 0);
+    return static_cast<std::int32_t>(s_.law) + (s_.precision == Precision::Mixed ? 256 + 512 : 0);
   }  // checkpoint.cpp: the state arrays, one list for save and load
   // The fused per-body pass (world.cpp): First = half kick with F_/T_ + drift + zeroing; Middle =
   // gather from the accumulators + two half kicks + drift + zeroing; Last = gather into F_/T_ +
   // half kick, the body arrays of lean bodies brought up to date; Gather = F_/T_ only.
   enum class Pass { First, Middle, Last, Gather };
   void body_pass(Pass mode);
+  template <class S>
+  void body_pass_t(Pass mode);  // S: the records' scalar type
   void sync_lean_bodies();
   bool is_lean(std::size_t b) const;
   // Threads actually used: the requested count, but at most one per kSpheresPerThread spheres
@@ -296,10 +368,10 @@ class World {
 
   // spheres
   std::vector<SpherePos> pos_;
-  std::vector<SphereKin> kin_;
+  SphereRecords<SphereKinT> kin_;            // in the run's precision (SphereRecords)
   std::vector<V3> off_;                      // world offset from the body centre (0 for lean bodies)
   std::vector<std::uint8_t> smat_;
-  std::vector<SphereAcc> acc_;
+  SphereRecords<SphereAccT> acc_;
   std::vector<double> accm_;                 // rolling-torque magnitude (rolling only)
   int acc_zeroed_ = 0;                       // by the last body pass: 1 forces, 2 forces and rolling
   // Threads own contiguous ranges of spheres (row_split_) and write only their own accumulators;
@@ -313,10 +385,10 @@ class World {
   struct RowSums {  // a row's force and torque sums (and rolling-torque magnitude) in the force loops
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
   };
-  template <bool Rolling>
+  template <bool Rolling, class S>
   void add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri, double mrj,
                 std::vector<Remote>& remote);
-  template <bool Rolling>
+  template <bool Rolling, class S>
   void end_row(const RowSums& r, int i);
   std::vector<ContactBatch> batch_;  // per thread
   int max_row_ = 0;                  // longest pair-list row (entries), at the last build
