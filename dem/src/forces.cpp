@@ -21,6 +21,14 @@
 namespace soilsweep::dem {
 namespace {
 
+// A sphere's kinematic record for the arithmetic: the record itself in double, a widened copy of a float
+// one (mixed precision: all arithmetic in double, none in float).
+template <class S>
+inline decltype(auto) widened(const SphereKinT<S>& k) {
+  if constexpr (std::is_same_v<S, double>) return (k);
+  else return SphereKin::from(k);
+}
+
 // Contact of a sphere (centre x, radius r) with a geometry: overlap (> 0 when touching), unit
 // normal n towards the sphere, contact point c.
 inline double wall_contact(const Geometry& G, V3 x, double r, V3& n, V3& c) {
@@ -157,7 +165,7 @@ void World::pair_forces(int tid) {
   const int i0 = row_split_[static_cast<std::size_t>(tid)], i1 = row_split_[static_cast<std::size_t>(tid) + 1];
   for (int i = i0; i < i1; ++i) {
     const SpherePos& a = pos[i];
-    const SphereKin ka = SphereKin::from(kin[i]);  // widened: all arithmetic in double
+    const auto& ka = widened(kin[i]);
     const PairParams* pa = pp + static_cast<std::size_t>(smat[i]) * nm;
     RowSums sums;
     const int k1 = row_[static_cast<std::size_t>(i) + 1];
@@ -180,7 +188,7 @@ void World::pair_forces(int tid) {
       if constexpr (std::is_same_v<HT, double>) h = hs;
       else for (int q = 0; q < H; ++q) hd[q] = hs[q];
       ++ncont;
-      const SphereKin kb = SphereKin::from(kin[j]);
+      const auto& kb = widened(kin[j]);
       const double dist = std::sqrt(d2), inv = 1.0 / dist;
       ContactGeom g;
       g.n = {dx * inv, dy * inv, dz * inv};
@@ -286,8 +294,8 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     // gather the touching entries' velocities and histories; the records phase (3) adds into (j's
     // accumulator, and its offset for the rolling torque) are fetched now, while the kernel runs
     for (int c = 0; c < n; ++c) {
-      const SphereKin ka = SphereKin::from(kin[B.i[c]]);  // widened: all arithmetic in double
-      const SphereKin kb = SphereKin::from(kin[B.j[c]]);
+      const auto& ka = widened(kin[B.i[c]]);
+      const auto& kb = widened(kin[B.j[c]]);
       __builtin_prefetch(acc + B.j[c], 1);
       if constexpr (Rolling) {
         __builtin_prefetch(accm + B.j[c], 1);
@@ -371,7 +379,7 @@ void World::wall_forces(int tid) {
     g.ri = a.r;
     g.rj = 0;
     g.rstar = a.r;
-    const SphereKin ka = SphereKin::from(kin_.data<HT>()[i]);
+    const auto& ka = widened(kin_.data<HT>()[i]);
     g.mstar = ka.m;
     const V3 arm = c - x;  // sphere centre -> contact point
     g.vrel = V3{ka.vx, ka.vy, ka.vz} + cross(V3{ka.wx, ka.wy, ka.wz}, arm) - G.velocity;
