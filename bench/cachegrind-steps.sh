@@ -6,7 +6,7 @@
 # reports a bogus L3, so it is given explicitly, as in bench/README.md's profile).
 #   bench/cachegrind-steps.sh [BUILD_DIR]     (default build-perf)
 # Environment: TILES (5 = the 100k bed; 1 = 20k), THREADS (1), WARM (2), S1 (5), S2 (25), LL (33554432,16,64),
-# PRECISION (double; mixed = numerics.precision MIXED, the contact history in float).
+# PRECISION (double; mixed = numerics.precision MIXED, the contact history and sphere records in float).
 # Prints per sphere-step: instructions, data references, L1 data misses, last-level misses, and
 # last-level misses x 64 B (DRAM traffic).
 set -euo pipefail

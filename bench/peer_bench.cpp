@@ -5,7 +5,7 @@
 //   peer_bench tile --data FILE --tiles K --out FILE                    (the 100k bed for the peers)
 //   peer_bench clumps [--clumps N] [--box L] [--dt DT] [--settle S] [--threads T] [--warm W] [--steps N]
 //                                  (case (b): EEPA triple clumps, as bench/peers/in.clumps.liggghts)
-//   any command: --precision double|mixed (numerics.precision: the contact history in float)
+//   any command: --precision double|mixed (numerics.precision: the contact history and sphere records in float)
 // Problem (shared/bench-peers/README.md): spheres d = 0.02 m, 2500 kg/m3, Hertz-Mindlin G = 5e6 Pa,
 // nu = 0.25, e = 0.5, mu = 0.5, dt = 3.5e-5 s, skin 0.002 m, box periodic in x (0.6 m per tile) and
 // y (0.6 m), frictional floor z = 0 with the particles' constants, gravity -z.

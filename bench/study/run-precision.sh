@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Mixed precision on the bevameter (issue 22 item 1, numerics.precision): a fixed-bed A/B of the plate
-# stage in double and in mixed precision (the contact history in float) from the same bed, on the paper's
+# stage in double and in mixed precision (the contact history and sphere records in float) from the same bed, on the paper's
 # grains (`quick`: r = 0.01 m EEPA triple spheres, f0 = -60 N, box 0.4 m; plates 0.16 and 0.1 m) and on
 # `coarse` (r = 0.02 m triple clumps, box 1 m; plates 0.4 and 0.25 m), at the plate settings of
 # `paper-fast` (0.1 m/s, the plate stage's step at 10 % of the Rayleigh time).
