@@ -23,6 +23,9 @@
 # CB_DT (1e-5 s), CB_SETTLE (0.4 s simulated), CB_STEPS (1000); NATIVE=1 (default): soilsweep is also built
 # with -DSOILSWEEP_NATIVE=ON (-march=native) in BUILD-native and timed beside the generic build in case (a)
 # (rows soilsweep-native; the Debian LAMMPS and LIGGGHTS are generic builds, like soilsweep's default), NATIVE=0 skips it.
+# MIXED=1 (default): soilsweep's generic build is also timed with --precision mixed (numerics.precision
+# MIXED: float contact histories and sphere records, validated on the bevameter within 0.2 % of double;
+# rows soilsweep-mixed; every peer runs in double), MIXED=0 skips it. The last line is double's.
 # PIN_CPU (0): every code's one-thread (one-process) runs are pinned to this CPU with taskset, so that
 # they run on the same core: the cores of a shared VM need not be equally fast (this 2-core VM's two
 # differed by 21 % in one-thread speed on 2026-12-17, measured by taskset), and an unpinned run lands on
@@ -59,6 +62,7 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then cmake -S "$ROOT" -B "$BUILD" -DCMAKE_B
 cmake --build "$BUILD" -j2 --target peer_bench >/dev/null
 PB=$BUILD/bench/peer_bench
 NATIVE=${NATIVE:-1}
+MIXED=${MIXED:-1}
 PBN=
 if [ "$NATIVE" = 1 ]; then
   [ -f "$BUILD-native/CMakeCache.txt" ] || cmake -S "$ROOT" -B "$BUILD-native" -DCMAKE_BUILD_TYPE=Release -DSOILSWEEP_NATIVE=ON >/dev/null
@@ -258,6 +262,11 @@ for rep in $(seq 1 "$REPS"); do
         read -r s cpu <<<"$(awk '{for (i = 1; i < NF; ++i) {if ($i == "time_s") s = $(i+1); if ($i == "cpu_s") c = $(i+1)} print s, c}' <<<"$out")"
         printf 'soilsweep-native\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
       fi
+      if [ "$MIXED" = 1 ]; then
+        out=$($(pin "$t") "$PB" run --data "${DATA[$n]}" --threads "$t" --warm "$WARM" --steps "$steps" --precision mixed)
+        read -r s cpu <<<"$(awk '{for (i = 1; i < NF; ++i) {if ($i == "time_s") s = $(i+1); if ($i == "cpu_s") c = $(i+1)} print s, c}' <<<"$out")"
+        printf 'soilsweep-mixed\t%s\t%s\t%s\t%s\t%s\t%s\n' "$n" "$t" "$steps" "$s" "$cpu" "$(load)" >>"$RES"
+      fi
       for m in $LAMMPS_MODELS; do
         [ "$m" = hm ] && [ "$n" -gt 20000 ] && continue  # the slower LAMMPS style only on the 20k bed
         log=$WORK/lmp_${m}_${n}_${t}.log
@@ -346,14 +355,15 @@ awk -F'\t' -v metric="${METRIC:-cpu}" -v cores="$(nproc)" -v sizes="$SIZES" -v t
   { key = $1 SUBSEP $2 SUBSEP $3; r = $2 * $4 / $5; if (!(key in best) || r > best[key]) {best[key] = r; cpu[key] = ($6 == "nan" || $6 == "" ? 0 : $2 * $4 / $6)}
     lo = (lo == "" || $7 + 0 < lo + 0 ? $7 : lo); hi = ($7 + 0 > hi + 0 ? $7 : hi) }
   END {
-    nc = split("soilsweep soilsweep-native LAMMPS-hertz LAMMPS-hm LIGGGHTS", C, " "); nn = split(sizes, N, " "); nt = split(thr, T, " ")
+    nc = split("soilsweep soilsweep-native soilsweep-mixed LAMMPS-hertz LAMMPS-hm LIGGGHTS", C, " "); nn = split(sizes, N, " "); nt = split(thr, T, " ")
     printf "\nsphere-steps/s, best of the repetitions (machine: %d cores, load average %s..%s during the runs)\n", cores, lo, hi
     printf "%-14s %8s %4s %12s %12s %16s\n", "code", "spheres", "thr", "wall", "wall/core", "per CPU-second"
     for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 1; c <= nc; ++c) { k = C[c] SUBSEP N[a] SUBSEP T[b]; if (k in best)
       printf "%-14s %8d %4d %12.4g %12.4g %16s\n", C[c], N[a], T[b], best[k], best[k] / T[b], (cpu[k] > 0 ? sprintf("%.4g", cpu[k]) : "-") }
-    printf "(soilsweep-native: -DSOILSWEEP_NATIVE=ON, -march=native; soilsweep, LAMMPS and LIGGGHTS: generic Debian/default builds)\n"
+    printf "(soilsweep-native: -DSOILSWEEP_NATIVE=ON, -march=native; soilsweep, LAMMPS and LIGGGHTS: generic Debian/default builds;\n"
+    printf " soilsweep-mixed: the generic build with numerics.precision MIXED, float histories and sphere records; the others double)\n"
     printf "\nratios soilsweep/peer per core (wall clock; in brackets: per CPU-second of the timed loop)\n"
-    for (v = 1; v <= 2; ++v) for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 3; c <= nc; ++c) {
+    for (v = 1; v <= 3; ++v) for (a = 1; a <= nn; ++a) for (b = 1; b <= nt; ++b) for (c = 4; c <= nc; ++c) {
       k = C[c] SUBSEP N[a] SUBSEP T[b]; s = C[v] SUBSEP N[a] SUBSEP T[b]
       if ((k in best) && (s in best)) printf "  %s/%-13s %7d spheres, %d thr: %5.2f  [%s]\n", C[v], C[c], N[a], T[b], best[s] / best[k],
         (cpu[k] > 0 && cpu[s] > 0 ? sprintf("%.2f", cpu[s] / cpu[k]) : "-") }
