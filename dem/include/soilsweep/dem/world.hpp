@@ -179,11 +179,6 @@ class SphereRecords {
     if constexpr (std::is_same_v<S, float>) return f_.data();
     else return d_.data();
   }
-  template <class S>
-  std::vector<R<S>>& vec() {
-    if constexpr (std::is_same_v<S, float>) return f_;
-    else return d_;
-  }
   std::size_t bytes_per_record() const { return mixed_ ? sizeof(R<float>) : sizeof(R<double>); }
 
  private:
