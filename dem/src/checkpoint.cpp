@@ -34,6 +34,8 @@ std::uint64_t fnv1a(const char* p, std::size_t n) {
 
 struct Writer {
   std::string& out;
+  // a file is written in the run's precision (the header's law word says which); for arr() only
+  static constexpr bool mixed_file = false, float_records_file = false;
   template <class T>
   void pod(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -77,44 +79,26 @@ struct GeometryMotion {
   std::uint8_t active;
 };
 
-// A contact history as it is stored (double, or float in mixed precision; the header's law word says
-// which). A file of the other precision is converted as it is read: a double bed restored into a mixed
-// run rounds each history value to float once; a mixed bed into a double run widens them exactly.
-void hist(Writer& io, ContactHistory& h) {
-  if (h.mixed()) io.vec(h.floats());
-  else io.vec(h.doubles());
-}
-void hist(Reader& io, ContactHistory& h) {
-  if (io.mixed_file == h.mixed()) {
-    if (h.mixed()) io.vec(h.floats());
-    else io.vec(h.doubles());
-    return;
-  }
-  std::vector<double> d;
-  std::vector<float> f;
-  if (io.mixed_file) io.vec(f);
-  else io.vec(d);
-  const std::size_t n = io.mixed_file ? f.size() : d.size();
-  h.assign_zero(n);
-  for (std::size_t k = 0; k < n; ++k) h.put(k, io.mixed_file ? static_cast<double>(f[k]) : d[k]);
-}
-
-// The sphere records as they are stored (the run's precision), converted as the histories are.
+// A precision array (contact histories, sphere records) as it is stored: in the run's precision. A
+// file of the other precision (`file_float`: the header's law word, 256 for the histories, 512 for the
+// records; mixed files before the float records have double records) is converted as it is read: a
+// double bed restored into a mixed run rounds each value to float once; a mixed bed into a double run
+// widens them exactly.
 template <template <class> class R>
-void recs(Writer& io, SphereRecords<R>& v) {
+void arr(Writer& io, PrecisionArray<R>& v, bool) {
   v.visit([&](auto& vec) { io.vec(vec); });
 }
 template <template <class> class R>
-void recs(Reader& io, SphereRecords<R>& v) {
-  if (io.float_records_file == v.mixed()) {
+void arr(Reader& io, PrecisionArray<R>& v, bool file_float) {
+  if (file_float == v.mixed()) {
     v.visit([&](auto& vec) { io.vec(vec); });
     return;
   }
-  if (io.float_records_file) {
+  if (file_float) {
     std::vector<R<float>> f;
     io.vec(f);
     v.resize(f.size());
-    for (std::size_t k = 0; k < f.size(); ++k) v.put(k, R<double>::from(f[k]));
+    for (std::size_t k = 0; k < f.size(); ++k) v.put(k, PrecisionArray<R>::template convert<double>(f[k]));
   } else {
     std::vector<R<double>> d;
     io.vec(d);
@@ -135,9 +119,9 @@ void World::visit_arrays(IO& io) {
   io.vec(btmpl_); io.vec(sbeg_); io.vec(bmat_); io.vec(id_);
   io.pod(next_id_);
   io.pod(sorted_at_rebuild_);
-  io.vec(pos_); recs(io, kin_); io.vec(off_); io.vec(smat_); io.vec(xbuild_); io.vec(sbody_);
-  io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); hist(io, ph_);
-  io.vec(wi_); io.vec(wg_); io.vec(wact_); hist(io, wh_);
+  io.vec(pos_); arr(io, kin_, io.float_records_file); io.vec(off_); io.vec(smat_); io.vec(xbuild_); io.vec(sbody_);
+  io.vec(row_); io.vec(pj_); io.vec(pact_); io.vec(pimg_); arr(io, ph_, io.mixed_file);
+  io.vec(wi_); io.vec(wg_); io.vec(wact_); arr(io, wh_, io.mixed_file);
   io.vec(row_split_); io.vec(wall_split_);
 }
 

@@ -418,7 +418,7 @@ std::size_t World::bytes_per_sphere() const {
 }
 std::size_t World::bytes_per_pair() const {
   const std::size_t h = s_.law == ContactLaw::Eepa ? 5 : 3;
-  return sizeof(int) + 1 + ph_.bytes_per_value() * h + ((s_.periodic_x || s_.periodic_y) ? 1 : 0);
+  return sizeof(int) + 1 + ph_.bytes_per_record() * h + ((s_.periodic_x || s_.periodic_y) ? 1 : 0);
 }
 
 void World::remove_bodies(const std::vector<char>& remove) {

@@ -55,41 +55,68 @@ struct Geometry {
   V3 force, torque;
 };
 
-// Per-entry contact history of a pair or wall list, H values per entry, in the precision of the run
-// (Precision, config.hpp). In float, a tangential spring of ~1e-5 m is resolved to ~1e-12 m, below the
-// ~1e-9 m a step adds to it.
-// The force loops take the typed array (data<T>()); the list builds and the history transfer go
-// through get/put, which widen and round.
-class ContactHistory {
+// An array of values R<S> in the run's precision (Precision, config.hpp): R<double> in double, R<float>
+// in mixed precision, where R is a record of the force loops (SphereKinT, SphereAccT) or Scalar (a
+// contact history value). The hot loops take the typed array (data<S>(), S the history type of their
+// instantiation); the rest of the engine goes through get/put, which widen and round.
+template <class S>
+using Scalar = S;
+template <template <class> class R>
+class PrecisionArray {
  public:
+  using Wide = R<double>;
   void set_precision(Precision p) { mixed_ = p == Precision::Mixed; d_.clear(); f_.clear(); }
   bool mixed() const { return mixed_; }
   std::size_t size() const { return mixed_ ? f_.size() : d_.size(); }
-  void assign_zero(std::size_t n) {
-    if (mixed_) f_.assign(n, 0.0f);
-    else d_.assign(n, 0.0);
+  void resize(std::size_t n) {
+    if (mixed_) f_.resize(n);
+    else d_.resize(n);
   }
-  double get(std::size_t k) const { return mixed_ ? static_cast<double>(f_[k]) : d_[k]; }
-  void put(std::size_t k, double v) {
-    if (mixed_) f_[k] = static_cast<float>(v);
+  void assign_zero(std::size_t n) {
+    if (mixed_) f_.assign(n, R<float>{});
+    else d_.assign(n, R<double>{});
+  }
+  Wide get(std::size_t k) const { return mixed_ ? convert<double>(f_[k]) : d_[k]; }
+  void put(std::size_t k, const Wide& v) {
+    if (mixed_) f_[k] = convert<float>(v);
     else d_[k] = v;
   }
-  template <class T>
-  T* data() {
-    if constexpr (std::is_same_v<T, float>) return f_.data();
+  void zero(std::size_t k) {
+    if (mixed_) f_[k] = {};
+    else d_[k] = {};
+  }
+  void copy(std::size_t to, std::size_t from) {
+    if (mixed_) f_[to] = f_[from];
+    else d_[to] = d_[from];
+  }
+  template <class Fn>
+  void visit(Fn&& fn) {  // fn(the stored vector): permutations, checkpoints
+    if (mixed_) fn(f_);
+    else fn(d_);
+  }
+  template <class S>
+  R<S>* data() {
+    if constexpr (std::is_same_v<S, float>) return f_.data();
     else return d_.data();
   }
-  void swap(ContactHistory& o) { std::swap(mixed_, o.mixed_); d_.swap(o.d_); f_.swap(o.f_); }
-  std::size_t bytes_per_value() const { return mixed_ ? sizeof(float) : sizeof(double); }
-  // the array of the run's precision (checkpoints: written and read as it is stored)
-  std::vector<double>& doubles() { return d_; }
-  std::vector<float>& floats() { return f_; }
+  void swap(PrecisionArray& o) { std::swap(mixed_, o.mixed_); d_.swap(o.d_); f_.swap(o.f_); }
+  std::size_t bytes_per_record() const { return mixed_ ? sizeof(R<float>) : sizeof(R<double>); }
+  // a value of the other precision: a scalar cast, a record's from()
+  template <class To, class From>
+  static R<To> convert(const R<From>& v) {
+    if constexpr (std::is_arithmetic_v<R<From>>) return static_cast<R<To>>(v);
+    else return R<To>::from(v);
+  }
 
  private:
   bool mixed_ = false;
-  std::vector<double> d_;
-  std::vector<float> f_;
+  std::vector<R<double>> d_;
+  std::vector<R<float>> f_;
 };
+
+// Per-entry contact history of a pair or wall list, H values per entry. In float, a tangential spring
+// of ~1e-5 m is resolved to ~1e-12 m, below the ~1e-9 m a step adds to it.
+using ContactHistory = PrecisionArray<Scalar>;
 
 struct WorldSettings {
   double dt = 1e-5;
@@ -143,49 +170,9 @@ struct SphereAccT {  // 48 bytes per sphere in double, 24 in float
 using SphereKin = SphereKinT<double>;
 using SphereAcc = SphereAccT<double>;
 
-// An array of per-sphere records R<S> in the run's precision (as ContactHistory): the hot loops take
-// the typed array (data<S>(), S the history type of their instantiation); the rest of the engine goes
-// through get/put, which widen and round.
+// Per-sphere records of the force loops in the run's precision.
 template <template <class> class R>
-class SphereRecords {
- public:
-  void set_precision(Precision p) { mixed_ = p == Precision::Mixed; d_.clear(); f_.clear(); }
-  bool mixed() const { return mixed_; }
-  std::size_t size() const { return mixed_ ? f_.size() : d_.size(); }
-  void resize(std::size_t n) {
-    if (mixed_) f_.resize(n);
-    else d_.resize(n);
-  }
-  R<double> get(std::size_t s) const { return mixed_ ? R<double>::from(f_[s]) : d_[s]; }
-  void put(std::size_t s, const R<double>& r) {
-    if (mixed_) f_[s] = R<float>::from(r);
-    else d_[s] = r;
-  }
-  void zero(std::size_t s) {
-    if (mixed_) f_[s] = {};
-    else d_[s] = {};
-  }
-  void copy(std::size_t to, std::size_t from) {
-    if (mixed_) f_[to] = f_[from];
-    else d_[to] = d_[from];
-  }
-  template <class Fn>
-  void visit(Fn&& fn) {  // fn(the stored vector)
-    if (mixed_) fn(f_);
-    else fn(d_);
-  }
-  template <class S>
-  R<S>* data() {
-    if constexpr (std::is_same_v<S, float>) return f_.data();
-    else return d_.data();
-  }
-  std::size_t bytes_per_record() const { return mixed_ ? sizeof(R<float>) : sizeof(R<double>); }
-
- private:
-  bool mixed_ = false;
-  std::vector<R<double>> d_;
-  std::vector<R<float>> f_;
-};
+using SphereRecords = PrecisionArray<R>;
 
 // The touching entries of a block of rows, as arrays (pair_forces_batched): inputs gathered from
 // the records, outputs of the contact law. 128 entries: 40 KB per thread, in L1/L2.
