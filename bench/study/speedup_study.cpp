@@ -3,8 +3,9 @@
 // p = k z^n (paper Eq. 5). Prints one tab-separated line:
 //   speed_m_s fraction seed dt_s k n k_se n_se r2 porosity porosity_se inertial_number p_end_pa
 //   sinkage_m spheres steps sphere_steps wall_s diameter_m penetration_sphere_steps
+//   precompression_steps precompression_wall_s (the pre-compression and its rest, as the bed recorded them)
 //   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T] [--fixed-bed DIR]
-//                 [--preset NAME] [--diameter D] [--precision double|mixed]
+//                 [--preset NAME] [--diameter D] [--precision double|mixed] [--precompression-fraction F]
 // --precision (numerics.precision): with --fixed-bed, the plate stage only, from the fixed bed prepared
 // in double (which must exist: a double run prepares it), so the A/B is the precision's alone; without
 // it, the whole run.
@@ -13,6 +14,8 @@
 // --fixed-bed DIR: the bed (fill, settle, pre-compression) is prepared once at 6 % of the Rayleigh
 // time and kept in DIR (bed reuse); every run then starts from that same bed and only the
 // penetration runs at --fraction (numerics.penetration_rayleigh_fraction) and --speed.
+// --precompression-fraction F (with --fixed-bed): the pre-compression and its rest at F x the Rayleigh
+// time (numerics.precompression_rayleigh_fraction), from the same settled bed, kept under its own key.
 // --scale X multiplies the box lengths, the bed height, the pre-compression, the plate diameter and
 // the sinkage (plate travel) of the preset by X (particles keep their size); the study uses 0.6.
 // Inertial number at the end of penetration: I = gamma_dot d / sqrt(p / rho) with gamma_dot = v / D
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
   std::string fixed_bed, preset = "coarse";
   double diameter = 0;
   bool mixed = false;
+  double pre_fraction = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -81,6 +85,7 @@ int main(int argc, char** argv) {
     else if (k == "--fixed-bed") fixed_bed = v;
     else if (k == "--preset") preset = v;
     else if (k == "--diameter") diameter = std::atof(v);
+    else if (k == "--precompression-fraction") pre_fraction = std::atof(v);
     else if (k == "--precision") {
       dem::Precision pr = dem::Precision::Double;
       if (!dem::parse_precision(v, pr)) {
@@ -120,7 +125,10 @@ int main(int argc, char** argv) {
                               std::to_string(threads);
       reuse.store = store.get();
       reuse.settled_key = key + "-settled";
-      reuse.precompressed_key = c.bed.precompression_m > 0 ? key + "-precompressed" : "";
+      // a pre-compression of its own step (numerics.precompression_rayleigh_fraction) from the same settled bed
+      c.numerics.precompression_rayleigh_fraction = pre_fraction;
+      const std::string pre_tail = pre_fraction > 0 ? "-pcf" + std::to_string(pre_fraction) : "";
+      reuse.precompressed_key = c.bed.precompression_m > 0 ? key + "-precompressed" + pre_tail : "";
       ctl.beds = &reuse;
       std::string bytes;
       if (mixed && !store->load(reuse.precompressed_key.empty() ? reuse.settled_key : reuse.precompressed_key, bytes))
@@ -142,17 +150,23 @@ int main(int argc, char** argv) {
     pend /= std::max(nend, 1);
     const fitting::PowerFit f = fitting::fit_bernstein(z, p);
     double pen_ss = 0;  // sphere-steps of the plate stage alone (what the speed and fraction change)
-    for (const auto& st : r.stages)
+    double pre_steps = 0, pre_wall = 0;  // steps and wall s of the pre-compression and its rest (stored with the bed)
+    for (const auto& st : r.stages) {
       if (st.name == "penetrate") pen_ss += static_cast<double>(st.steps) * static_cast<double>(r.spheres);
+      if (st.name == "compress" || st.name == "rest after compression") {
+        pre_steps += static_cast<double>(st.steps);
+        pre_wall += st.wall_s;
+      }
+    }
     const dem::ClumpTemplate t = dem::make_template(c.particle.shape, c.particle.sphere_radius_m,
                                                     c.particle.sphere_spacing_m, c.material.density_kg_m3);
     const double d = std::cbrt(6 * t.volume_m3 / std::numbers::pi);
     const double inertial = (speed / c.bevameter.diameter_m) * d / std::sqrt(std::max(pend, 1e-9) / c.material.density_kg_m3);
-    std::printf("%g\t%g\t%llu\t%.4g\t%.6g\t%.5f\t%.4g\t%.4f\t%.4f\t%.5f\t%.5f\t%.3g\t%.5g\t%.4f\t%lld\t%lld\t%.4g\t%.1f\t%g\t%.4g\n",
+    std::printf("%g\t%g\t%llu\t%.4g\t%.6g\t%.5f\t%.4g\t%.4f\t%.4f\t%.5f\t%.5f\t%.3g\t%.5g\t%.4f\t%lld\t%lld\t%.4g\t%.1f\t%g\t%.4g\t%.0f\t%.1f\n",
                 speed, fraction, static_cast<unsigned long long>(seed), r.dt_s, f.ok ? f.k : NAN, f.ok ? f.n : NAN,
                 f.k_se, f.n_se, f.r2, r.porosity, r.porosity_stderr, inertial, pend, zmax,
                 static_cast<long long>(r.spheres), static_cast<long long>(r.steps),
-                static_cast<double>(r.spheres) * static_cast<double>(r.steps), r.wall_s, c.bevameter.diameter_m, pen_ss);
+                static_cast<double>(r.spheres) * static_cast<double>(r.steps), r.wall_s, c.bevameter.diameter_m, pen_ss, pre_steps, pre_wall);
     return f.ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "speedup_study: %s\n", e.what());

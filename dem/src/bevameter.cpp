@@ -452,7 +452,14 @@ Result run_bevameter(const Config& cfg_in, const Control& ctl) {
   if (from != From::Precompressed && cfg.bed.precompression_m > 0) {
     run.set_stage(Stage::Precompress);
     const auto tp = Clock::now();
+    // the pre-compression and its rest may take their own step; the stored bed has the bed's again
+    const double dtc = precompression_time_step(cfg), dtb = w.dt();
+    if (dtc != dtb) {
+      spdlog::info("pre-compression time step {:.4g} s (bed {:.4g} s)", dtc, dtb);
+      w.set_dt(dtc);
+    }
     run.compress(cfg.bed.precompression_m, cfg.bed.top_layer_height_m, static_cast<int>(layers.size()) - 1);
+    w.set_dt(dtb);
     res.precompress_s = seconds_since(tp);
     if (beds && !beds->precompressed_key.empty()) beds->store->store(beds->precompressed_key, run.snapshot());
   }

@@ -119,6 +119,12 @@ double penetration_time_step(const Config& cfg) {
   return time_step(cfg);
 }
 
+double precompression_time_step(const Config& cfg) {
+  if (cfg.numerics.precompression_rayleigh_fraction > 0)
+    return cfg.numerics.precompression_rayleigh_fraction * 2.0 * max_stable_time_step(cfg);
+  return time_step(cfg);
+}
+
 double time_step(const Config& cfg) {
   if (cfg.numerics.time_step_s > 0) return cfg.numerics.time_step_s;
   return cfg.numerics.rayleigh_fraction * 2.0 * max_stable_time_step(cfg);
@@ -182,6 +188,8 @@ void validate(const Config& cfg) {
                 std::to_string(lim) + " s (0.5 x Rayleigh time of the smallest capped sphere)");
   require(n.penetration_rayleigh_fraction >= 0 && n.penetration_rayleigh_fraction <= kMaxRayleighFraction,
           "numerics.penetration_rayleigh_fraction", "must be in [0, 0.5] (0 = the bed's step; 0.5 = stability limit)");
+  require(n.precompression_rayleigh_fraction >= 0 && n.precompression_rayleigh_fraction <= kMaxRayleighFraction,
+          "numerics.precompression_rayleigh_fraction", "must be in [0, 0.5] (0 = the bed's step; 0.5 = stability limit)");
   require(cfg.gravity_m_s2 >= 0, "gravity_m_s2", "must be >= 0");
 }
 

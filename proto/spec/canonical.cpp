@@ -50,14 +50,17 @@ BedKeys bed_keys(const v1::SimSpec& s, int threads, const std::string& engine_ve
   b.mutable_numerics()->set_threads(b.numerics().threads() > 0 ? b.numerics().threads() : threads);
   b.mutable_numerics()->clear_penetration_rayleigh_fraction();  // the plate stage's own step
   const double pre = b.bed().precompression_m(), speed = b.bed().compression_speed_m_s();
+  const double pre_dt = b.numerics().precompression_rayleigh_fraction();
   b.mutable_bed()->clear_precompression_m();
   b.mutable_bed()->clear_compression_speed_m_s();
+  b.mutable_numerics()->clear_precompression_rayleigh_fraction();  // the settled bed does not depend on it
   const std::string tail = "\nengine=" + engine_version + layout_tail(s);
   BedKeys k;
   k.settled = sha256_hex("soilsweep-bed-settled-v1\n" + canonical_text(b) + tail);
   if (pre > 0) {
     b.mutable_bed()->set_precompression_m(pre);
     b.mutable_bed()->set_compression_speed_m_s(speed);
+    b.mutable_numerics()->set_precompression_rayleigh_fraction(pre_dt);
     k.precompressed = sha256_hex("soilsweep-bed-precompressed-v1\n" + canonical_text(b) + tail);
   }
   return k;

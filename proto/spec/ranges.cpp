@@ -86,6 +86,8 @@ constexpr FieldRange kRanges[] = {
     {S, "numerics.rayleigh_fraction", 0, kInf, kClosed, kOpen, "fraction of the Rayleigh time step"},
     {S, "numerics.penetration_rayleigh_fraction", 0, kMaxRayleighFraction, kClosed, kClosed,
      "0 = the bed's step; stability limit"},
+    {S, "numerics.precompression_rayleigh_fraction", 0, kMaxRayleighFraction, kClosed, kClosed,
+     "0 = the bed's step; stability limit"},
     {S, "numerics.threads", 0, kInf, kClosed, kOpen, "0 = all cores"},
     {S, "numerics.skin_m", 0, kInf, kOpen, kOpen, "neighbour-list skin, m"},
     {S, "numerics.max_overlap_fraction", 0, 2, kClosed, kClosed,

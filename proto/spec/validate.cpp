@@ -174,6 +174,7 @@ void validate(const v1::SimSpec& s, const std::string& where) {
            "in (0, " + num(kMaxRayleighFraction) + "] (stability limit)");
   }
   c.spec("numerics.penetration_rayleigh_fraction", n.penetration_rayleigh_fraction());
+  c.spec("numerics.precompression_rayleigh_fraction", n.precompression_rayleigh_fraction());
   c.spec("numerics.threads", n.threads());
   c.spec("numerics.skin_m", n.skin_m());
   c.spec("numerics.max_overlap_fraction", n.max_overlap_fraction());

@@ -182,6 +182,29 @@ TEST(BedReuse, RunsFromPreparedBedsEqualIndependentRuns) {
   EXPECT_DOUBLE_EQ(pen.dt_s, 0.15 * spec::rayleigh_time_s(fast));
   EXPECT_LT(pen.steps, independent.steps);
   ASSERT_EQ(pen.trace.size(), independent.trace.size());
+
+  // the pre-compression may take its own step too (numerics.precompression_rayleigh_fraction): from
+  // the same settled bed, in fewer steps for the same stroke and rest; the stored pre-compressed bed
+  // is back at the bed's step, so a second run starts from it and equals an independent run bit for bit
+  v1::SimSpec pre = tiny(0.02, 0.08);
+  pre.mutable_numerics()->set_precompression_rayleigh_fraction(0.15);  // tiny's bed: 0.1
+  const std::size_t held = store.beds.size();
+  const Result pre1 = run(pre, &store);
+  EXPECT_EQ(pre1.reused_bed, "settled");
+  EXPECT_EQ(store.beds.size(), held + 1);
+  EXPECT_DOUBLE_EQ(pre1.dt_s, independent.dt_s);  // the plate stage keeps the bed's step
+  const auto stage_steps = [](const Result& r, const std::string& name) {
+    for (const auto& st : r.stages)
+      if (st.name == name) return st.steps;
+    return std::int64_t{-1};
+  };
+  const std::int64_t c0 = stage_steps(independent, "compress"), c1 = stage_steps(pre1, "compress");
+  ASSERT_GT(c0, 0);
+  // the plate's stroke and withdrawal take about the same time at the larger step (0.15 / 0.1 of the Rayleigh time)
+  EXPECT_NEAR(static_cast<double>(c1), static_cast<double>(c0) * 0.10 / 0.15, 0.05 * static_cast<double>(c0));
+  const Result pre2 = run(pre, &store);
+  EXPECT_EQ(pre2.reused_bed, "precompressed");
+  expect_same_result(run(pre, nullptr), pre2);
 }
 
 TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {
@@ -196,6 +219,10 @@ TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {
   v1::SimSpec pen = a;  // the plate stage's own step does not change the bed
   pen.mutable_numerics()->set_penetration_rayleigh_fraction(0.2);
   EXPECT_EQ(k(a).precompressed, k(pen).precompressed);
+  v1::SimSpec pre = a;  // the pre-compression's own step changes the pre-compressed bed, not the settled one
+  pre.mutable_numerics()->set_precompression_rayleigh_fraction(0.1);
+  EXPECT_EQ(k(a).settled, k(pre).settled);
+  EXPECT_NE(k(a).precompressed, k(pre).precompressed);
   // material, seed, engine and (for numerics.threads = 0) the worker's threads all enter
   v1::SimSpec b = a;
   b.mutable_material()->set_static_friction(0.2);

@@ -107,6 +107,7 @@ dem::Config to_dem_config(const v1::SimSpec& s) {
   c.numerics.time_step_s = n.time_step_s();
   c.numerics.rayleigh_fraction = n.rayleigh_fraction();
   c.numerics.penetration_rayleigh_fraction = n.penetration_rayleigh_fraction();
+  c.numerics.precompression_rayleigh_fraction = n.precompression_rayleigh_fraction();
   c.numerics.threads = n.threads();
   c.numerics.seed = n.seed();
   c.numerics.skin_m = n.skin_m();

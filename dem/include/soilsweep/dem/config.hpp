@@ -154,6 +154,9 @@ struct Numerics {
   // Time step of the penetration stage as a fraction of the Rayleigh time; 0 = the bed's step. The
   // bed (and its reuse key) keeps the preparation step; the plate stage may take a larger one.
   double penetration_rayleigh_fraction = 0.0;
+  // The same for the pre-compression and the rest after it (the stored pre-compressed bed goes back to
+  // the bed's step); 0 = the bed's step.
+  double precompression_rayleigh_fraction = 0.0;
   Precision precision = Precision::Double;
 };
 
@@ -199,6 +202,8 @@ double max_stable_time_step(const Config& cfg);
 double time_step(const Config& cfg);
 // The step of the penetration stage: penetration_rayleigh_fraction x Rayleigh time, or time_step().
 double penetration_time_step(const Config& cfg);
+// The step of the pre-compression and its rest: precompression_rayleigh_fraction x Rayleigh time, or time_step().
+double precompression_time_step(const Config& cfg);
 // Throws dem::Error naming the field when cfg cannot be run (including dt above the limit).
 void validate(const Config& cfg);
 
