@@ -154,8 +154,9 @@ struct Numerics {
   // Time step of the penetration stage as a fraction of the Rayleigh time; 0 = the bed's step. The
   // bed (and its reuse key) keeps the preparation step; the plate stage may take a larger one.
   double penetration_rayleigh_fraction = 0.0;
-  // The same for the pre-compression and the rest after it (the stored pre-compressed bed goes back to
-  // the bed's step); 0 = the bed's step.
+  // The same for the bed's pre-compression and the rest after it (a lower layer's pre-compression is part
+  // of the settled bed and keeps the bed's step; the stored pre-compressed bed goes back to the bed's
+  // step); 0 = the bed's step.
   double precompression_rayleigh_fraction = 0.0;
   Precision precision = Precision::Double;
 };
