@@ -113,16 +113,19 @@ double max_stable_time_step(const Config& cfg) {
   return kMaxRayleighFraction * t;
 }
 
+namespace {
+// A stage's own step: `fraction` x Rayleigh time, or the bed's step for 0.
+double stage_time_step(const Config& cfg, double fraction) {
+  return fraction > 0 ? fraction * 2.0 * max_stable_time_step(cfg) : time_step(cfg);
+}
+}  // namespace
+
 double penetration_time_step(const Config& cfg) {
-  if (cfg.numerics.penetration_rayleigh_fraction > 0)
-    return cfg.numerics.penetration_rayleigh_fraction * 2.0 * max_stable_time_step(cfg);
-  return time_step(cfg);
+  return stage_time_step(cfg, cfg.numerics.penetration_rayleigh_fraction);
 }
 
 double precompression_time_step(const Config& cfg) {
-  if (cfg.numerics.precompression_rayleigh_fraction > 0)
-    return cfg.numerics.precompression_rayleigh_fraction * 2.0 * max_stable_time_step(cfg);
-  return time_step(cfg);
+  return stage_time_step(cfg, cfg.numerics.precompression_rayleigh_fraction);
 }
 
 double time_step(const Config& cfg) {
