@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "soilsweep/dem/config.hpp"
 #include "soilsweep/dem/engine.hpp"
@@ -189,10 +190,10 @@ void validate(const Config& cfg) {
   if (dt > lim)
     throw Error("numerics.time_step_s: " + std::to_string(dt) + " s is above the stability limit " +
                 std::to_string(lim) + " s (0.5 x Rayleigh time of the smallest capped sphere)");
-  require(n.penetration_rayleigh_fraction >= 0 && n.penetration_rayleigh_fraction <= kMaxRayleighFraction,
-          "numerics.penetration_rayleigh_fraction", "must be in [0, 0.5] (0 = the bed's step; 0.5 = stability limit)");
-  require(n.precompression_rayleigh_fraction >= 0 && n.precompression_rayleigh_fraction <= kMaxRayleighFraction,
-          "numerics.precompression_rayleigh_fraction", "must be in [0, 0.5] (0 = the bed's step; 0.5 = stability limit)");
+  // the stages' own steps (stage_time_step)
+  for (const auto& [field, f] : {std::pair{"numerics.penetration_rayleigh_fraction", n.penetration_rayleigh_fraction},
+                                 std::pair{"numerics.precompression_rayleigh_fraction", n.precompression_rayleigh_fraction}})
+    require(f >= 0 && f <= kMaxRayleighFraction, field, "must be in [0, 0.5] (0 = the bed's step; 0.5 = stability limit)");
   require(cfg.gravity_m_s2 >= 0, "gravity_m_s2", "must be >= 0");
 }
 
