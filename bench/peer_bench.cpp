@@ -6,6 +6,8 @@
 //   peer_bench clumps [--clumps N] [--box L] [--dt DT] [--settle S] [--threads T] [--warm W] [--steps N]
 //                                  (case (b): EEPA triple clumps, as bench/peers/in.clumps.liggghts)
 //   any command: --precision double|mixed (numerics.precision: the contact history and sphere records in float)
+//                --kernels wide|avx2 (the batched contact laws and rotation in their AVX-512 tier where the CPU
+//                has it, the default, or in the AVX2 one: the same bits; the output's `kernels` says which ran)
 // Problem (shared/bench-peers/README.md): spheres d = 0.02 m, 2500 kg/m3, Hertz-Mindlin G = 5e6 Pa,
 // nu = 0.25, e = 0.5, mu = 0.5, dt = 3.5e-5 s, skin 0.002 m, box periodic in x (0.6 m per tile) and
 // y (0.6 m), frictional floor z = 0 with the particles' constants, gravity -z.
@@ -44,6 +46,9 @@ Material bench_material() {
 }
 
 Precision g_precision = Precision::Double;  // --precision
+bool g_wide = true;                          // --kernels
+
+const char* kernels_name(const World& w) { return !w.stats().batched ? "scalar" : w.stats().wide ? "wide" : "avx2"; }
 
 World make_world(double lx, double ly, int threads, double dt, ContactLaw law = ContactLaw::HertzMindlin,
                  double max_overlap_fraction = 0.9) {
@@ -58,6 +63,7 @@ World make_world(double lx, double ly, int threads, double dt, ContactLaw law = 
   ws.max_overlap_fraction = max_overlap_fraction;
   ws.precision = g_precision;
   World w(ws);
+  w.set_wide_kernels(g_wide);
   WallMaterial wm;  // LAMMPS/LIGGGHTS wall/gran: the particles' elastic constants, restitution, friction
   wm.shear_modulus_pa = 5e6;
   wm.poisson_ratio = 0.25;
@@ -117,11 +123,11 @@ int run(const Args& a) {
   const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
   const double n = static_cast<double>(w.num_spheres());
   std::printf("soilsweep spheres %zu threads %d steps %d time_s %.4f cpu_s %.4f rate %.6g per_core %.6g contacts_per_sphere %.3f "
-              "pairs_per_sphere %.3f rebuilds %lld bytes_per_sphere %zu bytes_per_pair %zu ke_per_sphere_j %.4g precision %s state_hash %016llx\n",
+              "pairs_per_sphere %.3f rebuilds %lld bytes_per_sphere %zu bytes_per_pair %zu ke_per_sphere_j %.4g precision %s kernels %s state_hash %016llx\n",
               w.num_spheres(), a.threads, a.steps, s, cpu, n * a.steps / s, n * a.steps / s / a.threads,
               static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
               static_cast<long long>(w.stats().rebuilds - rb0), w.bytes_per_sphere(), w.bytes_per_pair(),
-              w.kinetic_energy() / n, precision_name(g_precision), static_cast<unsigned long long>(state_hash(w)));
+              w.kinetic_energy() / n, precision_name(g_precision), kernels_name(w), static_cast<unsigned long long>(state_hash(w)));
   return 0;
 }
 
@@ -206,11 +212,11 @@ int clumps(const Args& a) {
   const double n = static_cast<double>(w.num_spheres());
   std::printf("soilsweep clumps %zu spheres %zu threads %d steps %d time_s %.4f rate %.6g per_core %.6g contacts_per_sphere %.3f "
               "pairs_per_sphere %.3f rebuilds %lld settle_wall_s %.1f settled_to_s %.3f ke_per_clump_j %.4g max_overlap_fraction %.3f "
-              "precision %s state_hash %016llx\n",
+              "precision %s kernels %s state_hash %016llx\n",
               w.num_bodies(), w.num_spheres(), a.threads, a.steps, s, n * a.steps / s, n * a.steps / s / a.threads,
               static_cast<double>(w.stats().contacts) * 2.0 / n, static_cast<double>(w.stats().pairs) / n,
               static_cast<long long>(w.stats().rebuilds - rb0), settle_s, a.settle,
-              w.kinetic_energy() / static_cast<double>(w.num_bodies()), ovmax, precision_name(g_precision),
+              w.kinetic_energy() / static_cast<double>(w.num_bodies()), ovmax, precision_name(g_precision), kernels_name(w),
               static_cast<unsigned long long>(state_hash(w)));
   return 0;
 }
@@ -243,6 +249,11 @@ int main(int argc, char** argv) {
     else if (k == "--settle") a.settle = std::atof(v);
     else if (k == "--precision") {
       if (!parse_precision(v, g_precision)) { std::fprintf(stderr, "peer_bench: --precision must be double or mixed (got %s)\n", v); return 2; }
+    }
+    else if (k == "--kernels") {
+      const std::string kv = v;
+      if (kv != "wide" && kv != "avx2") { std::fprintf(stderr, "peer_bench: --kernels must be wide or avx2 (got %s)\n", v); return 2; }
+      g_wide = kv == "wide";
     }
     else { std::fprintf(stderr, "peer_bench: unknown option %s\n", k.c_str()); return 2; }
   }

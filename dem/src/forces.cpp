@@ -404,6 +404,7 @@ void World::wall_forces(int tid) {
 }
 
 bool World::batching_supported() { return batching_pays(); }
+bool World::wide_kernels_supported() { return batching_wide(); }
 
 // One thread's pair and wall loops, the instantiation chosen once per step (law, periodic images,
 // rolling friction, history storage).
@@ -457,9 +458,10 @@ void World::compute_forces() {
   const bool periodic = s_.periodic_x || s_.periodic_y;
   // the batched loop: one material, rows no longer than a batch (checked at the list build)
   const ContactLawsFn kernel =
-      mats_.size() == 1 && batching_ && max_row_ <= kBatch && batching_pays() ? batched_kernel(s_.law, pp_[0]) : nullptr;
+      mats_.size() == 1 && batching_ && max_row_ <= kBatch && batching_pays() ? batched_kernel(s_.law, pp_[0], wide_kernels_) : nullptr;
   if (kernel && batch_.size() < static_cast<std::size_t>(T)) batch_.resize(static_cast<std::size_t>(T));
   stats_.batched = kernel != nullptr;
+  stats_.wide = stats_.batched && wide_kernels_ && batching_wide();
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();

@@ -209,7 +209,7 @@ void World::body_pass_t(Pass mode) {
   // one vectorised loop (integrate/rotation_batch.hpp), then finished one by one; every body's
   // arithmetic is the same as one at a time (and as with batching off), only the order of bodies
   // across threads changes, which no result depends on.
-  const bool rotate_batched = batching_ && rotation_batch_pays();
+  const bool rotate_batched = batching_ && rotation_batch_pays(), rotate_wide = wide_kernels_;
   const std::int64_t nblk = (nb + kRotationBatch - 1) / kRotationBatch;
 #pragma omp parallel for schedule(static) num_threads(T) reduction(max : rebuild, fast)
   for (std::int64_t blk = 0; blk < nblk; ++blk) {
@@ -340,7 +340,7 @@ void World::body_pass_t(Pass mode) {
       finish(b, iso, ibi);
     }
     if (nrot > 0) {
-      richardson_batch(rb, nrot, dt);
+      richardson_batch(rb, nrot, dt, rotate_wide);
       for (int c = 0; c < nrot; ++c) {
         const auto b = static_cast<std::size_t>(rb.body[c]);
         q_[b] = {rb.qw[c], rb.qx[c], rb.qy[c], rb.qz[c]};

@@ -3,7 +3,8 @@
 // bit for bit: every row of its kernel registry (Hertz-Mindlin; EEPA n = 1.5 x damping x tangential
 // stiffness x Coulomb limit), with rolling friction and adhesion on clumps settling in a box, on 1 and
 // 2 threads, in a periodic box and in mixed precision; and the laws without a batched kernel take the
-// unbatched loop.
+// unbatched loop. Where the CPU has AVX-512, the batched loop runs its kernels' AVX-512 tier (and the
+// clumps' rotation in it) by default: that tier, the AVX2 tier and the unbatched loop, all three equal.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -28,7 +29,7 @@ struct Case {
   Precision precision = Precision::Double;
 };
 
-World make_world(const Case& c, int threads, bool batching) {
+World make_world(const Case& c, int threads, bool batching, bool wide = true) {
   WorldSettings ws;
   ws.precision = c.precision;
   ws.dt = 5e-5;
@@ -42,6 +43,7 @@ World make_world(const Case& c, int threads, bool batching) {
   }
   World w(ws);
   w.set_batching(batching);
+  w.set_wide_kernels(wide);
   Material m = test::eepa_test_material();  // f0 = -10 N, mu 0.6, rolling 0.01
   m.contact_law = c.law;
   m.normal_damping = c.damping;
@@ -97,14 +99,22 @@ TEST(BatchedForces, EqualTheUnbatchedLoopBitForBit) {
   for (const Case& c : cases()) {
     for (int threads : {1, 2}) {
       if (threads == 2 && c.name.find("eepa_1") == 0) continue;  // 2 threads: a subset suffices
-      World a = make_world(c, threads, true), b = make_world(c, threads, false);
+      // a: batched, the widest tier here; n: batched, the AVX2 tier; b: unbatched
+      World a = make_world(c, threads, true), n = make_world(c, threads, true, false), b = make_world(c, threads, false);
       for (int chunk = 0; chunk < 14; ++chunk) {  // falling, landing, settling: loading, unloading, reloading
         a.step(400);
+        n.step(400);
         b.step(400);
         ASSERT_EQ(a.stats().batched, c.batched_kernel) << c.name;
+        ASSERT_EQ(a.stats().wide, c.batched_kernel && World::wide_kernels_supported()) << c.name;
+        ASSERT_EQ(n.stats().batched, c.batched_kernel) << c.name;
+        ASSERT_FALSE(n.stats().wide) << c.name;
         ASSERT_FALSE(b.stats().batched) << c.name;
-        ASSERT_EQ(test::state_hash(a), test::state_hash(b)) << c.name << ", " << threads << " thread(s), after "
-                                                            << 400 * (chunk + 1) << " steps";
+        const auto hb = test::state_hash(b);
+        ASSERT_EQ(test::state_hash(a), hb) << c.name << ", " << threads << " thread(s), widest tier, after "
+                                           << 400 * (chunk + 1) << " steps";
+        ASSERT_EQ(test::state_hash(n), hb) << c.name << ", " << threads << " thread(s), AVX2 tier, after "
+                                           << 400 * (chunk + 1) << " steps";
       }
       EXPECT_GT(a.stats().contacts, 100) << c.name;  // the bed is in contact: the kernels did work
     }

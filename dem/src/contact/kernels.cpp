@@ -8,9 +8,10 @@
 namespace soilsweep::dem {
 namespace {
 
-// One kernel per law: Law is a contact::ContactModel (its history size and its force).
+// One kernel per law: Law is a contact::ContactModel (its history size and its force). The loop is
+// compiled into each tier's function (contact_laws, contact_laws_wide) with that tier's instructions.
 template <class Law>
-SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairParams& P0, int n, double dt) {
+[[gnu::always_inline]] inline void contact_laws_loop(ContactBatch& __restrict B, const PairParams& P0, int n, double dt) {
   constexpr int H = Law::history;
   static_assert(H == 3 || H == 5, "ContactBatch holds the tangential spring and EEPA's two slots");
   const PairParams P = P0;
@@ -38,6 +39,25 @@ SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairP
     B.ovf[c] = g.delta / std::min(B.ri[c], B.rj[c]);
   }
 }
+template <class Law>
+SOILSWEEP_BATCH_TARGET void contact_laws(ContactBatch& __restrict B, const PairParams& P0, int n, double dt) {
+  contact_laws_loop<Law>(B, P0, n, dt);
+}
+#if SOILSWEEP_HAVE_WIDE
+template <class Law>
+SOILSWEEP_WIDE_TARGET void contact_laws_wide(ContactBatch& __restrict B, const PairParams& P0, int n, double dt) {
+  contact_laws_loop<Law>(B, P0, n, dt);
+}
+#endif
+// The kernel of a law in a tier.
+template <class Law>
+constexpr ContactLawsFn kernel_of(bool wide) {
+#if SOILSWEEP_HAVE_WIDE
+  if (wide) return &contact_laws_wide<Law>;
+#endif
+  (void)wide;
+  return &contact_laws<Law>;
+}
 
 // A registry row of the EEPA family: the settings its slots implement, and its kernel, both from the
 // same three sub-model types.
@@ -45,20 +65,22 @@ struct KernelRow {
   NormalDamping d;
   TangentialStiffness t;
   CoulombLimit c;
-  ContactLawsFn f;
+  ContactLawsFn f, wide;
 };
 template <class D, class T, class C>
 constexpr KernelRow kernel_row() {
-  return {D::kind, T::kind, C::kind, &contact_laws<contact::Eepa15Law<D, T, C>>};
+  using Law = contact::Eepa15Law<D, T, C>;
+  return {D::kind, T::kind, C::kind, kernel_of<Law>(false), kernel_of<Law>(true)};
 }
 
 }  // namespace
 
 // The registry: the batched kernel for a law and its pair parameters, or nullptr where the law has
 // none (EEPA with n != 1.5, surface energy or a user k1: the unbatched loop, which has every case).
-ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p) {
+ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p, bool wide) {
   using namespace contact;
-  if (law == ContactLaw::HertzMindlin) return &contact_laws<HertzMindlinLaw>;
+  wide = wide && batching_wide();
+  if (law == ContactLaw::HertzMindlin) return kernel_of<HertzMindlinLaw>(wide);
   if (!eepa15_family(p)) return nullptr;
   using HmD = HmStiffnessDamping;
   using K1D = ConstantK1Damping;
@@ -76,7 +98,7 @@ ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p) {
       kernel_row<K1D, Mdl, Tot>(), kernel_row<K1D, Mdl, Exc>(),
   };
   for (const KernelRow& r : rows)
-    if (r.d == p.damping && r.t == p.tangential && r.c == p.coulomb) return r.f;
+    if (r.d == p.damping && r.t == p.tangential && r.c == p.coulomb) return wide ? r.wide : r.f;
   return nullptr;
 }
 
@@ -87,6 +109,17 @@ bool batching_pays() {
 #elif defined(__x86_64__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
   return avx2;
+#else
+  return false;
+#endif
+}
+
+// Whether the AVX-512 tier runs here.
+bool batching_wide() {
+#if SOILSWEEP_HAVE_WIDE
+  static const bool w = batching_pays() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                        __builtin_cpu_supports("avx512vl");
+  return w;
 #else
   return false;
 #endif

@@ -17,11 +17,25 @@ namespace soilsweep::dem {
 #else
 #define SOILSWEEP_BATCH_TARGET
 #endif
+// The kernels' wide tier: the same loop for AVX-512 (8 doubles per operation), chosen at run time on a
+// CPU that has it (batching_wide()). AVX-512F has its own multiply-add instructions, so this tier alone
+// could contract a*b + c; contact/kernels.cpp is compiled with -ffp-contract=off (dem/CMakeLists.txt)
+// so that it computes what the AVX2 tier and the unbatched loop compute, bit for bit (BatchedForces
+// tests compare all three).
+#if defined(__x86_64__)
+#define SOILSWEEP_WIDE_TARGET [[gnu::target("avx512f,avx512dq,avx512vl,prefer-vector-width=512")]]
+#define SOILSWEEP_HAVE_WIDE 1
+#else
+#define SOILSWEEP_HAVE_WIDE 0
+#endif
 
 // The kernel for a law and its pair parameters, or nullptr where the registry has none (EEPA with
 // n != 1.5, surface energy or a user k1: the unbatched loop, which has every case).
-ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p);
+// wide: the AVX-512 tier (only where batching_wide() is true).
+ContactLawsFn batched_kernel(ContactLaw law, const PairParams& p, bool wide);
 // Whether the batched loop runs here: an AVX2 CPU (or a build for one).
 bool batching_pays();
+// Whether this CPU runs the AVX-512 tier of the kernels (AVX-512 F, DQ and VL).
+bool batching_wide();
 
 }  // namespace soilsweep::dem

@@ -200,6 +200,7 @@ struct WorldStats {
   double max_overlap_fraction = 0; // at the last force evaluation
   double peak_overlap_fraction = 0;  // max of max_overlap_fraction since reset_peak_overlap()
   bool batched = false;            // the last force evaluation took the batched loop
+  bool wide = false;               // ... with the AVX-512 tier of its contact-law kernels
 };
 
 class World {
@@ -380,8 +381,14 @@ class World {
   void set_batching(bool on) { batching_ = on; }
   // Whether this CPU runs the batched loop at all (x86-64 with AVX2, or a build for such a CPU).
   static bool batching_supported();
+  // The batched loop's contact laws in their AVX-512 tier where the CPU has it (default) or in the
+  // AVX2 one: the same results bit for bit (tests compare them).
+  void set_wide_kernels(bool on) { wide_kernels_ = on; }
+  // Whether this CPU runs the AVX-512 tier (AVX-512 F, DQ and VL).
+  static bool wide_kernels_supported();
  private:
   bool batching_ = true;
+  bool wide_kernels_ = true;
   bool rolling_ = false;
   std::vector<V3> xbuild_;
   std::vector<int> sbody_;
