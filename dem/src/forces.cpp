@@ -1,6 +1,7 @@
 // The force loops. With one material and a law of the batched registry (Hertz-Mindlin; EEPA at
 // n = 1.5 without surface energy: every preset) on an AVX2 CPU, pair_forces_batched runs the contact
-// laws as one vectorised loop per block of rows, with the same results bit for bit; otherwise
+// laws as one vectorised loop per block of rows, with the same results bit for bit (on an AVX-512 CPU
+// its distance tests, 8 entries per operation, and its kernels in the wide tier: kernels.hpp); otherwise
 // pair_forces. One instantiation per (law, periodic, rolling) is chosen once per step; the
 // loops run over a fixed partition of the spheres per thread (contiguous rows, balanced by
 // entries); a thread writes only its own spheres' accumulators and buffers what it owes a later
@@ -8,6 +9,9 @@
 // a fixed thread count (no atomics on floats). The distance test reads the 32-byte SpherePos of
 // both sides; only a touching pair reads the SphereKin records and the materials.
 #include <omp.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -221,13 +225,92 @@ void World::pair_forces(int tid) {
 }
 
 
+#if SOILSWEEP_HAVE_WIDE
+// Phase (1) of pair_forces_batched in the AVX-512 tier: the distance tests of the entries of rows
+// [ib, ie) (at most kBatch - 8 of them, so that a full 8-lane store at the batch's next slot stays inside
+// the batch), 8 entries per operation across rows, the touching ones compressed into B in list order.
+// The arithmetic is separation()'s, operation by operation (no contraction: -ffp-contract=off in this
+// file), and set_contact()'s: the same B, flags and histories as the scalar phase, bit for bit. ei: the
+// row of each entry (kBatch ints of scratch). kin/kin_size: the sphere records (prefetched ahead, as the
+// scalar phase does), off: the levers (rolling friction only, or nullptr). Returns the touching count.
+// The valid lanes' doubles base[idx] (the others 0; a zero source also keeps GCC 12 from a false warning).
+[[gnu::always_inline]] SOILSWEEP_WIDE_TARGET inline __m512d gather(__mmask8 valid, __m256i idx, const double* base) {
+  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, idx, base, 8);
+}
+template <bool Periodic, int H, class HT>
+SOILSWEEP_WIDE_TARGET int distance_tests_wide(const SpherePos* __restrict pos, const int* __restrict row,
+                                              const int* __restrict pj, const std::uint8_t* __restrict img,
+                                              std::uint8_t* __restrict act, HT* __restrict ph, const double* shx,
+                                              const double* shy, int ib, int ie, int* __restrict ei, ContactBatch& B,
+                                              const char* kin, std::size_t kin_size, const V3* off, int np) {
+  const int kb = row[ib], ke = row[ie];
+  for (int i = ib; i < ie; ++i)
+    for (int k = row[i]; k < row[i + 1]; ++k) ei[k - kb] = i;
+  const double* pd = &pos[0].x;  // SpherePos: 4 doubles; x, y, z, r of sphere s at pd[4 s + 0..3]
+  constexpr int kAhead = 16;     // entries ahead for the prefetches (12 in the scalar phase, a chunk of 8 later)
+  int n = 0;
+  for (int k0 = kb; k0 < ke; k0 += 8) {
+    const int m = std::min(8, ke - k0);
+    const __mmask8 valid = static_cast<__mmask8>((1u << m) - 1u);
+    for (int q = 0; q < m; ++q) {
+      const int kp = std::min(k0 + q + kAhead, np - 1);
+      const int jp = pj[kp];
+      __builtin_prefetch(&pos[jp]);
+      __builtin_prefetch(kin + static_cast<std::size_t>(jp) * kin_size);
+      if (off) __builtin_prefetch(&off[jp]);
+      __builtin_prefetch(ph + static_cast<std::size_t>(kp) * H, 1);
+    }
+    const __m256i jv = _mm256_maskz_loadu_epi32(valid, pj + k0);
+    const __m256i iv = _mm256_maskz_loadu_epi32(valid, ei + (k0 - kb));
+    const __m256i j4 = _mm256_slli_epi32(jv, 2), i4 = _mm256_slli_epi32(iv, 2);
+    const __m512d bx = gather(valid, j4, pd + 0), by = gather(valid, j4, pd + 1), bz = gather(valid, j4, pd + 2),
+                  br = gather(valid, j4, pd + 3);
+    const __m512d ax = gather(valid, i4, pd + 0), ay = gather(valid, i4, pd + 1), az = gather(valid, i4, pd + 2),
+                  ar = gather(valid, i4, pd + 3);
+    __m512d dx = _mm512_sub_pd(ax, bx), dy = _mm512_sub_pd(ay, by);
+    const __m512d dz = _mm512_sub_pd(az, bz);
+    if constexpr (Periodic) {
+      const __m256i cv = _mm256_cvtepu8_epi32(_mm_maskz_loadu_epi8(valid, img + k0));
+      dx = _mm512_sub_pd(dx, gather(valid, cv, shx));
+      dy = _mm512_sub_pd(dy, gather(valid, cv, shy));
+    }
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __m512d rs = _mm512_add_pd(ar, br);
+    // !(d2 >= rs * rs): "not greater or equal", true on NaN as the scalar test
+    const __mmask8 touch = static_cast<__mmask8>(_mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_NGE_UQ) & valid);
+    const __m128i was = _mm_maskz_loadu_epi8(valid, act + k0);
+    const __mmask8 ended = static_cast<__mmask8>(_mm_test_epi8_mask(was, was) & ~touch & valid);
+    if (ended) {  // a contact that ends, ends with its history (rare)
+      for (int q = 0; q < m; ++q)
+        if (ended >> q & 1u) {
+          HT* h = ph + static_cast<std::size_t>(k0 + q) * H;
+          for (int r = 0; r < H; ++r) h[r] = 0;
+        }
+    }
+    _mm_mask_storeu_epi8(act + k0, valid, _mm_maskz_mov_epi8(touch, _mm_set1_epi8(1)));
+    const __m256i kv = _mm256_add_epi32(_mm256_set1_epi32(k0), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(B.k + n), _mm256_maskz_compress_epi32(touch, kv));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(B.i + n), _mm256_maskz_compress_epi32(touch, iv));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(B.j + n), _mm256_maskz_compress_epi32(touch, jv));
+    _mm512_storeu_pd(B.dx + n, _mm512_maskz_compress_pd(touch, dx));
+    _mm512_storeu_pd(B.dy + n, _mm512_maskz_compress_pd(touch, dy));
+    _mm512_storeu_pd(B.dz + n, _mm512_maskz_compress_pd(touch, dz));
+    _mm512_storeu_pd(B.d2 + n, _mm512_maskz_compress_pd(touch, d2));
+    _mm512_storeu_pd(B.ri + n, _mm512_maskz_compress_pd(touch, ar));
+    _mm512_storeu_pd(B.rj + n, _mm512_maskz_compress_pd(touch, br));
+    n += __builtin_popcount(touch);
+  }
+  return n;
+}
+#endif
+
 // Three phases per block of rows: (1) the distance tests of the rows' entries (separations end their
 // contact as in pair_forces), the touching ones gathered into the thread's ContactBatch; (2) the
 // contact law of every batched entry in one loop over arrays, which the compiler vectorises (the
 // material is uniform: one parameter set); (3) the accumulation, entry by entry in list order, the
 // same additions as pair_forces: the results are bit-identical to it.
 template <ContactLaw L, bool Periodic, bool Rolling, class HT>
-SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn kernel) {
+SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn kernel, bool wide) {
   constexpr int H = history_size<L>();
   std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
   remote.clear();
@@ -257,6 +340,8 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
   // and would otherwise make the compiler reload every vector's data pointer after each of them
   std::uint8_t* __restrict act = pact_.data();
   const std::uint8_t* __restrict img = pimg_.data();
+  int ei[kBatch];  // the wide phase's row of each entry
+  (void)ei;
   for (int ib = i0; ib < i1;) {
     // (1) rows ib..ie: at most kBatch entries (a longer row is a block of its own, in pieces of kBatch).
     // The distance test of pair_forces, without a branch on its outcome: every entry is written at
@@ -264,7 +349,17 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     // free slots, so the writes stay inside it); only a contact that ends (rare) branches, to clear
     // its history.
     int ie = ib, n = 0;
-    while (ie < i1 && row[ie + 1] - row[ie] <= kBatch - n) {
+#if SOILSWEEP_HAVE_WIDE
+    if (wide) {  // the rows whose entries fit kBatch - 8, 8 entries per operation (a longer row: below)
+      while (ie < i1 && row[ie + 1] - row[ib] <= kBatch - 8) ++ie;
+      if (ie > ib)
+        n = distance_tests_wide<Periodic, H, HT>(pos, row, pj, img, act, ph, shx, shy, ib, ie, ei, B,
+                                                 reinterpret_cast<const char*>(kin), sizeof(SphereKinT<HT>),
+                                                 Rolling ? off : nullptr, np);
+    }
+#endif
+    // the scalar phase (and the wide tier's block whose first row has more than kBatch - 8 entries)
+    if (ie == ib) while (ie < i1 && row[ie + 1] - row[ie] <= kBatch - n) {
       const SpherePos a = pos[ie];
       for (int k = row[ie]; k < row[ie + 1]; ++k) {
         const int j = pj[k];
@@ -409,16 +504,16 @@ bool World::wide_kernels_supported() { return batching_wide(); }
 // One thread's pair and wall loops, the instantiation chosen once per step (law, periodic images,
 // rolling friction, history storage).
 template <class HT>
-void World::force_loops(int t, ContactLawsFn kernel, bool periodic, bool rolling) {
+void World::force_loops(int t, ContactLawsFn kernel, bool wide, bool periodic, bool rolling) {
   if (kernel && s_.law == ContactLaw::Eepa) {
     constexpr ContactLaw E = ContactLaw::Eepa;
-    if (periodic) rolling ? pair_forces_batched<E, true, true, HT>(t, kernel) : pair_forces_batched<E, true, false, HT>(t, kernel);
-    else rolling ? pair_forces_batched<E, false, true, HT>(t, kernel) : pair_forces_batched<E, false, false, HT>(t, kernel);
+    if (periodic) rolling ? pair_forces_batched<E, true, true, HT>(t, kernel, wide) : pair_forces_batched<E, true, false, HT>(t, kernel, wide);
+    else rolling ? pair_forces_batched<E, false, true, HT>(t, kernel, wide) : pair_forces_batched<E, false, false, HT>(t, kernel, wide);
     rolling ? wall_forces<E, true, HT>(t) : wall_forces<E, false, HT>(t);
   } else if (kernel) {
     constexpr ContactLaw M = ContactLaw::HertzMindlin;
-    if (periodic) rolling ? pair_forces_batched<M, true, true, HT>(t, kernel) : pair_forces_batched<M, true, false, HT>(t, kernel);
-    else rolling ? pair_forces_batched<M, false, true, HT>(t, kernel) : pair_forces_batched<M, false, false, HT>(t, kernel);
+    if (periodic) rolling ? pair_forces_batched<M, true, true, HT>(t, kernel, wide) : pair_forces_batched<M, true, false, HT>(t, kernel, wide);
+    else rolling ? pair_forces_batched<M, false, true, HT>(t, kernel, wide) : pair_forces_batched<M, false, false, HT>(t, kernel, wide);
     rolling ? wall_forces<M, true, HT>(t) : wall_forces<M, false, HT>(t);
   } else if (s_.law == ContactLaw::Eepa) {
     constexpr ContactLaw E = ContactLaw::Eepa;
@@ -460,8 +555,10 @@ void World::compute_forces() {
   const ContactLawsFn kernel =
       mats_.size() == 1 && batching_ && max_row_ <= kBatch && batching_pays() ? batched_kernel(s_.law, pp_[0], wide_kernels_) : nullptr;
   if (kernel && batch_.size() < static_cast<std::size_t>(T)) batch_.resize(static_cast<std::size_t>(T));
+  // the wide tier: the kernel's AVX-512 variant (batched_kernel) and the wide distance phase
+  const bool wide = kernel != nullptr && wide_kernels_ && batching_wide();
   stats_.batched = kernel != nullptr;
-  stats_.wide = stats_.batched && wide_kernels_ && batching_wide();
+  stats_.wide = wide;
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();
@@ -472,8 +569,8 @@ void World::compute_forces() {
         if (rolling) accm_[static_cast<std::size_t>(s)] = 0;
       }
     }
-    if (ph_.mixed()) force_loops<float>(t, kernel, periodic, rolling);
-    else force_loops<double>(t, kernel, periodic, rolling);
+    if (ph_.mixed()) force_loops<float>(t, kernel, wide, periodic, rolling);
+    else force_loops<double>(t, kernel, wide, periodic, rolling);
     if (T > 1) {  // the earlier threads' contributions to this thread's spheres, in thread and entry order
 #pragma omp barrier
       const int i0 = row_split_[static_cast<std::size_t>(t)], i1 = row_split_[static_cast<std::size_t>(t) + 1];

@@ -118,7 +118,7 @@ bool batching_pays() {
 bool batching_wide() {
 #if SOILSWEEP_HAVE_WIDE
   static const bool w = batching_pays() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-                        __builtin_cpu_supports("avx512vl");
+                        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
   return w;
 #else
   return false;

@@ -295,11 +295,11 @@ class World {
   // laws of the touching entries as one vectorised loop over arrays, the accumulation in entry order
   // (bit-identical to pair_forces). One material only (the parameters are uniform over the block).
   template <ContactLaw L, bool Periodic, bool Rolling, class HT>
-  void pair_forces_batched(int tid, ContactLawsFn kernel);
+  void pair_forces_batched(int tid, ContactLawsFn kernel, bool wide);
   template <ContactLaw L, bool Rolling, class HT>
   void wall_forces(int tid);
   template <class HT>
-  void force_loops(int t, ContactLawsFn kernel, bool periodic, bool rolling);
+  void force_loops(int t, ContactLawsFn kernel, bool wide, bool periodic, bool rolling);
   void compute_forces();
   void build_lists();
   void transfer_history();
@@ -381,10 +381,11 @@ class World {
   void set_batching(bool on) { batching_ = on; }
   // Whether this CPU runs the batched loop at all (x86-64 with AVX2, or a build for such a CPU).
   static bool batching_supported();
-  // The batched loop's contact laws in their AVX-512 tier where the CPU has it (default) or in the
-  // AVX2 one: the same results bit for bit (tests compare them).
+  // The batched loop's distance tests and contact laws, and the clumps' batched rotation, in their
+  // AVX-512 tier where the CPU has it (default) or in the AVX2 one: the same results bit for bit (tests
+  // compare them).
   void set_wide_kernels(bool on) { wide_kernels_ = on; }
-  // Whether this CPU runs the AVX-512 tier (AVX-512 F, DQ and VL).
+  // Whether this CPU runs the AVX-512 tier (AVX-512 F, DQ, BW and VL).
   static bool wide_kernels_supported();
  private:
   bool batching_ = true;
