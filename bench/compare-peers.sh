@@ -311,7 +311,9 @@ run_caseb() {
   settle_steps=$(awk -v s="$CB_SETTLE" -v d="$CB_DT" 'BEGIN {printf "%d", s / d + 0.5}')
   echo "case (b): $CB_CLUMPS clumps, box $CB_BOX m, dt $CB_DT s, settle $CB_SETTLE s, $CB_STEPS timed steps (load $(load))"
   for t in $THREADS; do
-    out=$($(pin "$t") "$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS")
+    # the fastest of REPS blocks of timed steps after one settle (best of REPS, as case (a)'s cells; a
+    # repetition of the whole run would settle again: 15 s each), LIGGGHTS's one run (its settle: ~1 min)
+    out=$($(pin "$t") "$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS" --reps "$REPS")
     echo "  $out"
     awk -v t="$t" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
       printf "soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$CB_STEPS"', s, c, l}' <<<"$out" >>"$CB_RES"

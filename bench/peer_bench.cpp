@@ -3,8 +3,9 @@
 //   peer_bench run  --data FILE [--tiles K] [--threads T] [--warm W] [--steps N]
 //   peer_bench make --out FILE [--spheres N] [--seed S] [--threads T]   (fill + settle a bed)
 //   peer_bench tile --data FILE --tiles K --out FILE                    (the 100k bed for the peers)
-//   peer_bench clumps [--clumps N] [--box L] [--dt DT] [--settle S] [--threads T] [--warm W] [--steps N]
-//                                  (case (b): EEPA triple clumps, as bench/peers/in.clumps.liggghts)
+//   peer_bench clumps [--clumps N] [--box L] [--dt DT] [--settle S] [--threads T] [--warm W] [--steps N] [--reps R]
+//                                  (case (b): EEPA triple clumps, as bench/peers/in.clumps.liggghts; time_s is
+//                                  the fastest of R blocks of N steps after the warm-up, one settle for all)
 //   any command: --precision double|mixed (numerics.precision: the contact history and sphere records in float)
 //                --kernels wide|avx2 (the batched contact laws and rotation in their AVX-512 tier where the CPU
 //                has it, the default, or in the AVX2 one: the same bits; the output's `kernels` says which ran)
@@ -104,7 +105,7 @@ std::uint64_t state_hash(const World& w) {
 
 struct Args {
   std::string cmd, data, out;
-  int tiles = 1, threads = 1, warm = 200, steps = 2000, spheres = 20000, clumps = 2000;
+  int tiles = 1, threads = 1, warm = 200, steps = 2000, spheres = 20000, clumps = 2000, reps = 1;
   double box = 0.33, dt = 1e-5, settle = 0.5;
   std::uint64_t seed = 1;
 };
@@ -206,9 +207,13 @@ int clumps(const Args& a) {
   const double settle_s = std::chrono::duration<double>(Clock::now() - s0).count();
   w.step(a.warm);
   const std::int64_t rb0 = w.stats().rebuilds;
-  const auto t0 = Clock::now();
-  w.step(a.steps);
-  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  double s = 0;  // the fastest of --reps blocks of --steps, one after the other on the settled bed
+  for (int r = 0; r < std::max(1, a.reps); ++r) {
+    const auto t0 = Clock::now();
+    w.step(a.steps);
+    const double sr = std::chrono::duration<double>(Clock::now() - t0).count();
+    s = r == 0 ? sr : std::min(s, sr);
+  }
   const double n = static_cast<double>(w.num_spheres());
   std::printf("soilsweep clumps %zu spheres %zu threads %d steps %d time_s %.4f rate %.6g per_core %.6g contacts_per_sphere %.3f "
               "pairs_per_sphere %.3f rebuilds %lld settle_wall_s %.1f settled_to_s %.3f ke_per_clump_j %.4g max_overlap_fraction %.3f "
@@ -247,6 +252,7 @@ int main(int argc, char** argv) {
     else if (k == "--box") a.box = std::atof(v);
     else if (k == "--dt") a.dt = std::atof(v);
     else if (k == "--settle") a.settle = std::atof(v);
+    else if (k == "--reps") a.reps = std::atoi(v);
     else if (k == "--precision") {
       if (!parse_precision(v, g_precision)) { std::fprintf(stderr, "peer_bench: --precision must be double or mixed (got %s)\n", v); return 2; }
     }

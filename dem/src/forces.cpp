@@ -10,7 +10,12 @@
 // both sides; only a touching pair reads the SphereKin records and the materials.
 #include <omp.h>
 #if defined(__x86_64__)
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(), which -Wmaybe-uninitialized reports at -O3
+// (a false positive, GCC bug 105593); the pragma covers the header's lines, where it is reported
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 #endif
 
 #include <algorithm>
@@ -302,6 +307,67 @@ SOILSWEEP_WIDE_TARGET int distance_tests_wide(const SpherePos* __restrict pos, c
   }
   return n;
 }
+
+// 8 x 8 doubles transposed: r[q] holds record q (8 fields); on return r[f] holds field f of the 8 records.
+[[gnu::always_inline]] SOILSWEEP_WIDE_TARGET inline void transpose8(__m512d* r) {
+  __m512d t[8], u[8];
+  for (int q = 0; q < 8; q += 2) {
+    t[q] = _mm512_unpacklo_pd(r[q], r[q + 1]);      // fields 0 2 4 6 of records q, q+1
+    t[q + 1] = _mm512_unpackhi_pd(r[q], r[q + 1]);  // fields 1 3 5 7
+  }
+  for (int h = 0; h < 8; h += 4) {  // records h..h+3
+    u[h] = _mm512_shuffle_f64x2(t[h], t[h + 2], 0x88);      // fields 0, 4
+    u[h + 1] = _mm512_shuffle_f64x2(t[h], t[h + 2], 0xDD);  // fields 2, 6
+    u[h + 2] = _mm512_shuffle_f64x2(t[h + 1], t[h + 3], 0x88);  // fields 1, 5
+    u[h + 3] = _mm512_shuffle_f64x2(t[h + 1], t[h + 3], 0xDD);  // fields 3, 7
+  }
+  r[0] = _mm512_shuffle_f64x2(u[0], u[4], 0x88); r[4] = _mm512_shuffle_f64x2(u[0], u[4], 0xDD);
+  r[2] = _mm512_shuffle_f64x2(u[1], u[5], 0x88); r[6] = _mm512_shuffle_f64x2(u[1], u[5], 0xDD);
+  r[1] = _mm512_shuffle_f64x2(u[2], u[6], 0x88); r[5] = _mm512_shuffle_f64x2(u[2], u[6], 0xDD);
+  r[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x88); r[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xDD);
+}
+
+// The gather after phase (1) in the wide tier, double records: the first n8 (a multiple of 8) touching
+// entries' masses, velocity differences, spins, histories and (rolling) levers, 8 entries per operation:
+// each entry's two 64-byte SphereKin records loaded whole and transposed. The values of the scalar gather
+// (one subtraction per velocity component, the rest copies); acc/accm are prefetched as there.
+template <int H, bool Rolling>
+SOILSWEEP_WIDE_TARGET void gather_wide(const SphereKin* __restrict kin, const double* __restrict ph,
+                                       const SphereAcc* acc, const double* accm, const V3* __restrict off,
+                                       ContactBatch& B, int n8) {
+  const double* kd = &kin[0].vx;  // SphereKin: vx vy vz m wx wy wz inv_i
+  const double* od = &off[0].x;
+  for (int c = 0; c < n8; c += 8) {
+    __m512d ri[8], rj[8];
+    for (int q = 0; q < 8; ++q) {
+      __builtin_prefetch(acc + B.j[c + q], 1);
+      if constexpr (Rolling) __builtin_prefetch(accm + B.j[c + q], 1);
+      ri[q] = _mm512_loadu_pd(kd + 8 * static_cast<std::size_t>(B.i[c + q]));
+      rj[q] = _mm512_loadu_pd(kd + 8 * static_cast<std::size_t>(B.j[c + q]));
+    }
+    transpose8(ri);
+    transpose8(rj);
+    _mm512_storeu_pd(B.mi + c, ri[3]); _mm512_storeu_pd(B.mj + c, rj[3]);
+    _mm512_storeu_pd(B.vx + c, _mm512_sub_pd(ri[0], rj[0]));
+    _mm512_storeu_pd(B.vy + c, _mm512_sub_pd(ri[1], rj[1]));
+    _mm512_storeu_pd(B.vz + c, _mm512_sub_pd(ri[2], rj[2]));
+    _mm512_storeu_pd(B.wix + c, ri[4]); _mm512_storeu_pd(B.wiy + c, ri[5]); _mm512_storeu_pd(B.wiz + c, ri[6]);
+    _mm512_storeu_pd(B.wjx + c, rj[4]); _mm512_storeu_pd(B.wjy + c, rj[5]); _mm512_storeu_pd(B.wjz + c, rj[6]);
+    const __m256i kH = _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(B.k + c)), _mm256_set1_epi32(H));
+    for (int q = 0; q < H; ++q) _mm512_storeu_pd(B.h[q] + c, gather(0xFF, kH, ph + q));
+    if constexpr (Rolling) {
+      const __m256i three = _mm256_set1_epi32(3);
+      const __m256i i3 = _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(B.i + c)), three);
+      const __m256i j3 = _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(B.j + c)), three);
+      _mm512_storeu_pd(B.oix + c, gather(0xFF, i3, od + 0));
+      _mm512_storeu_pd(B.oiy + c, gather(0xFF, i3, od + 1));
+      _mm512_storeu_pd(B.oiz + c, gather(0xFF, i3, od + 2));
+      _mm512_storeu_pd(B.ojx + c, gather(0xFF, j3, od + 0));
+      _mm512_storeu_pd(B.ojy + c, gather(0xFF, j3, od + 1));
+      _mm512_storeu_pd(B.ojz + c, gather(0xFF, j3, od + 2));
+    }
+  }
+}
 #endif
 
 // Three phases per block of rows: (1) the distance tests of the rows' entries (separations end their
@@ -388,7 +454,16 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     ncont += n;
     // gather the touching entries' velocities and histories; the records phase (3) adds into (j's
     // accumulator, and its offset for the rolling torque) are fetched now, while the kernel runs
-    for (int c = 0; c < n; ++c) {
+    int c0 = 0;
+#if SOILSWEEP_HAVE_WIDE
+    if constexpr (std::is_same_v<HT, double>) {
+      if (wide) {
+        c0 = n & ~7;
+        gather_wide<H, Rolling>(kin, ph, acc, accm, off, B, c0);
+      }
+    }
+#endif
+    for (int c = c0; c < n; ++c) {
       const auto& ka = widened(kin[B.i[c]]);
       const auto& kb = widened(kin[B.j[c]]);
       __builtin_prefetch(acc + B.j[c], 1);
