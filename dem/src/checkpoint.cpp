@@ -190,6 +190,10 @@ void World::load_state(const std::string& in, const std::string& what) {
   r.pod(time_);
   r.pod(steps_);
   r.pod(stats_);
+  // WorldStats::wide sits where a checkpoint of before it has padding (any byte): a bool only when 1
+  std::uint8_t wide_byte = 0;
+  std::memcpy(&wide_byte, &stats_.wide, 1);
+  stats_.wide = wide_byte == 1;
   if (r.p != r.end) r.bad("has trailing data");
   // consistency of what the loops index with
   const std::size_t nb = X_.size(), ns = pos_.size();
