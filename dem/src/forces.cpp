@@ -231,6 +231,11 @@ void World::pair_forces(int tid) {
 
 
 #if SOILSWEEP_HAVE_WIDE
+// The valid lanes' doubles base[idx] (the others 0; a zero source also keeps GCC 12 from a false warning).
+[[gnu::always_inline]] SOILSWEEP_WIDE_TARGET inline __m512d gather(__mmask8 valid, __m256i idx, const double* base) {
+  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, idx, base, 8);
+}
+
 // Phase (1) of pair_forces_batched in the AVX-512 tier: the distance tests of the entries of rows
 // [ib, ie) (at most kBatch - 8 of them, so that a full 8-lane store at the batch's next slot stays inside
 // the batch), 8 entries per operation across rows, the touching ones compressed into B in list order.
@@ -238,10 +243,6 @@ void World::pair_forces(int tid) {
 // file), and set_contact()'s: the same B, flags and histories as the scalar phase, bit for bit. ei: the
 // row of each entry (kBatch ints of scratch). kin/kin_size: the sphere records (prefetched ahead, as the
 // scalar phase does), off: the levers (rolling friction only, or nullptr). Returns the touching count.
-// The valid lanes' doubles base[idx] (the others 0; a zero source also keeps GCC 12 from a false warning).
-[[gnu::always_inline]] SOILSWEEP_WIDE_TARGET inline __m512d gather(__mmask8 valid, __m256i idx, const double* base) {
-  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, idx, base, 8);
-}
 template <bool Periodic, int H, class HT>
 SOILSWEEP_WIDE_TARGET int distance_tests_wide(const SpherePos* __restrict pos, const int* __restrict row,
                                               const int* __restrict pj, const std::uint8_t* __restrict img,
@@ -336,7 +337,6 @@ SOILSWEEP_WIDE_TARGET void gather_wide(const SphereKin* __restrict kin, const do
                                        const SphereAcc* acc, const double* accm, const V3* __restrict off,
                                        ContactBatch& B, int n8) {
   const double* kd = &kin[0].vx;  // SphereKin: vx vy vz m wx wy wz inv_i
-  const double* od = &off[0].x;
   for (int c = 0; c < n8; c += 8) {
     __m512d ri[8], rj[8];
     for (int q = 0; q < 8; ++q) {
@@ -356,6 +356,7 @@ SOILSWEEP_WIDE_TARGET void gather_wide(const SphereKin* __restrict kin, const do
     const __m256i kH = _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(B.k + c)), _mm256_set1_epi32(H));
     for (int q = 0; q < H; ++q) _mm512_storeu_pd(B.h[q] + c, gather(0xFF, kH, ph + q));
     if constexpr (Rolling) {
+      const double* od = &off[0].x;  // V3: x y z
       const __m256i three = _mm256_set1_epi32(3);
       const __m256i i3 = _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(B.i + c)), three);
       const __m256i j3 = _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(B.j + c)), three);
