@@ -7,7 +7,7 @@
 //                                  (case (b): EEPA triple clumps, as bench/peers/in.clumps.liggghts; time_s is
 //                                  the fastest of R blocks of N steps after the warm-up, one settle for all)
 //   any command: --precision double|mixed (numerics.precision: the contact history and sphere records in float)
-//                --kernels wide|avx2 (the batched contact laws and rotation in their AVX-512 tier where the CPU
+//                --kernels wide|avx2 (the batched loop (distance tests, gather, contact laws) and rotation in their AVX-512 tier where the CPU
 //                has it, the default, or in the AVX2 one: the same bits; the output's `kernels` says which ran)
 // Problem (shared/bench-peers/README.md): spheres d = 0.02 m, 2500 kg/m3, Hertz-Mindlin G = 5e6 Pa,
 // nu = 0.25, e = 0.5, mu = 0.5, dt = 3.5e-5 s, skin 0.002 m, box periodic in x (0.6 m per tile) and

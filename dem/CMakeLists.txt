@@ -33,7 +33,7 @@ target_compile_options(soilsweep_dem PRIVATE $<$<CONFIG:Release>:-O3>)
 # errno and a masked division may be speculated: neither flag changes a computed value (no
 # reassociation, no contraction beyond the target's default), so the results stay bit-identical.
 set_source_files_properties(src/forces.cpp src/contact/kernels.cpp src/integrate/rotation_batch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
-# The AVX-512 tier (contact/kernels.hpp: the kernels, the distance phase, the batched rotation) has multiply-add instructions that the generic build's
+# The AVX-512 tier (contact/kernels.hpp: the kernels, batch_wide.hpp: the distance phase and gather, the batched rotation) has multiply-add instructions that the generic build's
 # other code lacks: no contraction in that file, so that both tiers compute what the unbatched loop does.
 # (A SOILSWEEP_NATIVE build contracts everywhere, as before: its results may round differently anyway.)
 if(NOT SOILSWEEP_NATIVE)
