@@ -47,6 +47,16 @@ struct Writer {
     pod(static_cast<std::uint64_t>(v.size()));
     if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
+  // v as pod() writes it, but with every byte outside the named members zero: a struct's padding
+  // holds whatever the memory held, and two equal states are to give equal files
+  template <class T, class... M>
+  void fields(const T& v, M T::*... m) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    unsigned char img[sizeof(T)] = {};
+    const auto* base = reinterpret_cast<const unsigned char*>(&v);
+    ((std::memcpy(img + (reinterpret_cast<const unsigned char*>(&(v.*m)) - base), &(v.*m), sizeof(v.*m))), ...);
+    out.append(reinterpret_cast<const char*>(img), sizeof(T));
+  }
 };
 
 struct Reader {
@@ -78,6 +88,9 @@ struct GeometryMotion {
   V3 point, velocity, force, torque;
   std::uint8_t active;
 };
+// the members save_state writes by name (Writer::fields): a new member must join the lists there
+static_assert(sizeof(GeometryMotion) == 4 * sizeof(V3) + 8, "GeometryMotion changed: update save_state");
+static_assert(sizeof(WorldStats) == 6 * 8 + 8, "WorldStats changed: update save_state");
 
 // A precision array (contact histories, sphere records) as it is stored: in the run's precision. A
 // file of the other precision (`file_float`: the header's law word, 256 for the histories, 512 for the
@@ -135,15 +148,19 @@ void World::save_state(std::string& out) const {
   w.pod(law_word());
   w.pod(static_cast<std::int32_t>(requested_threads_));
   w.pod(static_cast<std::int32_t>(threads_now_));
-  std::vector<GeometryMotion> gm;
-  for (const auto& g : geoms_) gm.push_back({g.point, g.velocity, g.force, g.torque, static_cast<std::uint8_t>(g.active)});
-  w.vec(gm);
+  w.pod(static_cast<std::uint64_t>(geoms_.size()));  // as vec() of GeometryMotion, padding zero
+  for (const auto& g : geoms_) {
+    const GeometryMotion m{g.point, g.velocity, g.force, g.torque, static_cast<std::uint8_t>(g.active)};
+    w.fields(m, &GeometryMotion::point, &GeometryMotion::velocity, &GeometryMotion::force, &GeometryMotion::torque,
+             &GeometryMotion::active);
+  }
   const_cast<World*>(this)->visit_arrays(w);
   w.pod(static_cast<std::uint8_t>(need_rebuild_));
   w.pod(static_cast<std::uint8_t>(forces_valid_));
   w.pod(time_);
   w.pod(steps_);
-  w.pod(stats_);
+  w.fields(stats_, &WorldStats::rebuilds, &WorldStats::pairs, &WorldStats::contacts, &WorldStats::wall_contacts,
+           &WorldStats::max_overlap_fraction, &WorldStats::peak_overlap_fraction, &WorldStats::batched, &WorldStats::wide);
   out.assign(kMagic, sizeof kMagic);
   Writer o{out};
   o.pod(static_cast<std::uint64_t>(payload.size()));

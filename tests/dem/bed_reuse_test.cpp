@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <new>
 #include <random>
 
 #include "soilsweep/dem/bed.hpp"
@@ -37,6 +38,28 @@ TEST(Checkpoint, RestoredWorldContinuesBitForBit) {
     EXPECT_EQ(state_hash(a), state_hash(b)) << threads << " thread(s)";
     EXPECT_GT(a.stats().contacts, 10);  // the history of live contacts was carried over
   }
+}
+
+// Two equal states give equal files: nothing of what a World's memory held before it (struct padding)
+// reaches the bytes. The same bed built twice, in memory filled with 0x00 and with 0xab first.
+TEST(Checkpoint, EqualStatesGiveEqualBytes) {
+  std::string bytes[2];
+  for (int k = 0; k < 2; ++k) {
+    void* mem = ::operator new(sizeof(World), std::align_val_t(alignof(World)));
+    std::memset(mem, k == 0 ? 0x00 : 0xab, sizeof(World));
+    World* w = new (mem) World(test::box_settings(1, 0.002));
+    test::fill_box(*w);
+    std::mt19937_64 rng(11);
+    insert_random(*w, 0, 0, SizeDistribution{1.0, 0.1, 0.75, 1.25}, 60, {0, 0, 0}, {0.12, 0.12, 0.2}, rng);
+    w->step(200);
+    w->save_state(bytes[k]);
+    w->~World();
+    ::operator delete(mem, std::align_val_t(alignof(World)));
+  }
+  ASSERT_EQ(bytes[0].size(), bytes[1].size());
+  std::size_t first = 0;
+  while (first < bytes[0].size() && bytes[0][first] == bytes[1][first]) ++first;
+  EXPECT_EQ(first, bytes[0].size()) << "the files differ from byte " << first << " of " << bytes[0].size();
 }
 
 TEST(Checkpoint, DamagedOrMismatchedCheckpointIsRefusedWithAReason) {

@@ -35,15 +35,19 @@ inline Material eepa_test_material() {
   return m;
 }
 
-// An empty EEPA world: material 0, triple-sphere template 0, a floor and four side walls of a 0.12 m box.
-inline World make_box(int threads, double skin, Precision precision = Precision::Double) {
+// make_box's settings (for a World constructed elsewhere too)
+inline WorldSettings box_settings(int threads, double skin, Precision precision = Precision::Double) {
   WorldSettings ws;
   ws.precision = precision;
   ws.dt = 5e-5;
   ws.skin = skin;
   ws.threads = threads;
   ws.law = ContactLaw::Eepa;
-  World w(ws);
+  return ws;
+}
+
+// make_box's material, template and walls
+inline void fill_box(World& w) {
   w.add_material(eepa_test_material());
   w.add_template(make_template(Shape::TripleSphere, 0.01, 0.01, 2500));
   const double L = 0.12;
@@ -56,6 +60,12 @@ inline World make_box(int threads, double skin, Precision precision = Precision:
     g.point = {n.x < 0 ? L : 0, n.y < 0 ? L : 0, 0};
     w.add_geometry(g);
   }
+}
+
+// An empty EEPA world: material 0, triple-sphere template 0, a floor and four side walls of a 0.12 m box.
+inline World make_box(int threads, double skin, Precision precision = Precision::Double) {
+  World w(box_settings(threads, skin, precision));
+  fill_box(w);
   return w;
 }
 
