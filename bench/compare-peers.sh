@@ -317,6 +317,14 @@ run_caseb() {
     echo "  $out"
     awk -v t="$t" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
       printf "soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$CB_STEPS"', s, c, l}' <<<"$out" >>"$CB_RES"
+    # the Hertz 20k bed of case (a) at the same thread count right after it, best of REPS: the clumps'
+    # cost per sphere against the Hertz bed of the same minutes (this VM's speed drifts by +-15 % between
+    # minutes, more than the ratio's margin; case (a)'s best ran up to 15 minutes earlier)
+    for rep in $(seq 1 "$REPS"); do
+      hout=$($(pin "$t") "$PB" run --data "$WORK/bed_20k.data" --threads "$t" --warm "$WARM" --steps "$STEPS")
+      awk -v t="$t" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
+        printf "soilsweep-hertz\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$STEPS"', s, c, l}' <<<"$hout" >>"$CB_RES"
+    done
     log=$WORK/liggghts_clumps_${t}.log
     (cd "$WORK" && OMP_NUM_THREADS=1 $(pin "$t") "${MPIRUN[@]}" "$t" liggghts -in "$DECKS/in.clumps.liggghts" -log "$log" -screen "$WORK/liggghts_clumps_${t}.screen" \
       -var nclumps "$CB_CLUMPS" -var L "$CB_BOX" -var dt "$CB_DT" -var settle "$settle_steps" -var nwarm "$WARM" -var nsteps "$CB_STEPS") >/dev/null
@@ -340,17 +348,20 @@ if ! grep -qw edinburgh <<<"$LIGGGHTS_STYLES" || ! grep -qw multisphere <<<"$LIG
 elif [ ! -s "$CB_RES" ]; then
   CASEB="not run (CASE_B=0 or TABLE_ONLY without an earlier $CB_RES)"
 else
-  # per core, wall clock; the clump cost against soilsweep's own Hertz spheres of case (a) (20k bed)
+  # per core, wall clock; the clump cost against soilsweep's own Hertz spheres (20k bed): those timed right after
+  # the clumps (the figure for the target), and case (a)'s best (earlier minutes)
   CASEB=$(awk -F'\t' 'FNR == NR { if ($1 == "soilsweep" && $2 == 20000) { r = $2 * $4 / $5; if (r > hm[$3]) hm[$3] = r } next }
-    { r = $2 * $4 / $5; rate[$1, $3] = r; n[$1, $3] = $2; c[$1, $3] = $6; T[$3] = 1 }
+    { r = $2 * $4 / $5; if (!(($1, $3) in rate) || r > rate[$1, $3]) rate[$1, $3] = r; n[$1, $3] = $2; c[$1, $3] = $6; T[$3] = 1 }
     END {
       printf "EEPA triple clumps, f0 = -60 N (LIGGGHTS model edinburgh + fix multisphere; soilsweep peer_bench clumps)\\n"
       for (t in T) for (k = 1; k <= 2; ++k) { code = (k == 1 ? "soilsweep" : "LIGGGHTS")
         if ((code, t) in rate) printf "  %-10s %6d spheres %2d thr: %11.4g sphere-steps/s, %11.4g per core, contacts/sphere %s\\n", code, n[code, t], t, rate[code, t], rate[code, t] / t, c[code, t] }
       for (t in T) if (("soilsweep", t) in rate && ("LIGGGHTS", t) in rate)
         printf "  soilsweep/LIGGGHTS (b), %d thr: %.2f\\n", t, rate["soilsweep", t] / rate["LIGGGHTS", t]
+      for (t in T) if (("soilsweep", t) in rate && ("soilsweep-hertz", t) in rate)
+        printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (20k, best of the runs right after the clumps), %d thr: %.2f (issue 22 target <= 1.25)\\n", t, rate["soilsweep-hertz", t] / rate["soilsweep", t]
       for (t in T) if (("soilsweep", t) in rate && (t in hm))
-        printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (a, 20k), %d thr: %.2f (issue 22 target <= 1.25)\\n", t, hm[t] / rate["soilsweep", t]
+        printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (a, 20k, best of case a), %d thr: %.2f\\n", t, hm[t] / rate["soilsweep", t]
     }' "$RES" "$CB_RES")
 fi
 awk -F'\t' -v metric="${METRIC:-cpu}" -v cores="$(nproc)" -v sizes="$SIZES" -v thr="$THREADS" -v caseb="$CASEB" '
