@@ -311,19 +311,20 @@ run_caseb() {
   settle_steps=$(awk -v s="$CB_SETTLE" -v d="$CB_DT" 'BEGIN {printf "%d", s / d + 0.5}')
   echo "case (b): $CB_CLUMPS clumps, box $CB_BOX m, dt $CB_DT s, settle $CB_SETTLE s, $CB_STEPS timed steps (load $(load))"
   for t in $THREADS; do
-    # the fastest of REPS blocks of timed steps after one settle (best of REPS, as case (a)'s cells; a
-    # repetition of the whole run would settle again: 15 s each), LIGGGHTS's one run (its settle: ~1 min)
-    out=$($(pin "$t") "$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS" --reps "$REPS")
-    echo "  $out"
-    awk -v t="$t" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
-      printf "soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$CB_STEPS"', s, c, l}' <<<"$out" >>"$CB_RES"
-    # the Hertz 20k bed of case (a) at the same thread count right after it, best of REPS: the clumps'
-    # cost per sphere against the Hertz bed of the same minutes (this VM's speed drifts by +-15 % between
-    # minutes, more than the ratio's margin; case (a)'s best ran up to 15 minutes earlier)
+    # REPS pairs, each a clump run (the fastest of REPS blocks of timed steps after one settle) and then
+    # the Hertz 20k bed of case (a) at the same thread count: the clumps' cost per sphere against the
+    # Hertz bed of the same minute, pair by pair (this VM's speed drifts by +-15 % between minutes, more
+    # than the ratio's margin; case (a)'s best ran up to 15 minutes earlier). The rate against LIGGGHTS
+    # is the best of the clump runs, as case (a)'s cells. LIGGGHTS's one run (its settle: ~1 min).
     for rep in $(seq 1 "$REPS"); do
+      out=$($(pin "$t") "$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS" --reps "$REPS")
+      echo "  $out"
+      awk -v t="$t" -v l="$(load)" -v rep="$rep" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
+        printf "soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$CB_STEPS"', s, c, l, rep}' <<<"$out" >>"$CB_RES"
       hout=$($(pin "$t") "$PB" run --data "$WORK/bed_20k.data" --threads "$t" --warm "$WARM" --steps "$STEPS")
-      awk -v t="$t" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
-        printf "soilsweep-hertz\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$STEPS"', s, c, l}' <<<"$hout" >>"$CB_RES"
+      awk -v t="$t" -v l="$(load)" -v rep="$rep" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
+        printf "soilsweep-hertz\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$STEPS"', s, c, l, rep}' <<<"$hout" >>"$CB_RES"
+      tail -1 "$CB_RES" | awk -F'\t' '{printf "  soilsweep Hertz 20k, %s thr, right after: %.4g sphere-steps/s\n", $3, $2 * $4 / $5}'
     done
     log=$WORK/liggghts_clumps_${t}.log
     (cd "$WORK" && OMP_NUM_THREADS=1 $(pin "$t") "${MPIRUN[@]}" "$t" liggghts -in "$DECKS/in.clumps.liggghts" -log "$log" -screen "$WORK/liggghts_clumps_${t}.screen" \
@@ -351,15 +352,22 @@ else
   # per core, wall clock; the clump cost against soilsweep's own Hertz spheres (20k bed): those timed right after
   # the clumps (the figure for the target), and case (a)'s best (earlier minutes)
   CASEB=$(awk -F'\t' 'FNR == NR { if ($1 == "soilsweep" && $2 == 20000) { r = $2 * $4 / $5; if (r > hm[$3]) hm[$3] = r } next }
-    { r = $2 * $4 / $5; if (!(($1, $3) in rate) || r > rate[$1, $3]) rate[$1, $3] = r; n[$1, $3] = $2; c[$1, $3] = $6; T[$3] = 1 }
+    { r = $2 * $4 / $5; if (!(($1, $3) in rate) || r > rate[$1, $3]) rate[$1, $3] = r; n[$1, $3] = $2; c[$1, $3] = $6; T[$3] = 1
+      if (NF >= 8) { pr[$1, $3, $8] = r; if ($8 > np[$3]) np[$3] = $8 } }
     END {
       printf "EEPA triple clumps, f0 = -60 N (LIGGGHTS model edinburgh + fix multisphere; soilsweep peer_bench clumps)\\n"
       for (t in T) for (k = 1; k <= 2; ++k) { code = (k == 1 ? "soilsweep" : "LIGGGHTS")
         if ((code, t) in rate) printf "  %-10s %6d spheres %2d thr: %11.4g sphere-steps/s, %11.4g per core, contacts/sphere %s\\n", code, n[code, t], t, rate[code, t], rate[code, t] / t, c[code, t] }
       for (t in T) if (("soilsweep", t) in rate && ("LIGGGHTS", t) in rate)
         printf "  soilsweep/LIGGGHTS (b), %d thr: %.2f\\n", t, rate["soilsweep", t] / rate["LIGGGHTS", t]
-      for (t in T) if (("soilsweep", t) in rate && ("soilsweep-hertz", t) in rate)
-        printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (20k, best of the runs right after the clumps), %d thr: %.2f (issue 22 target <= 1.25)\\n", t, rate["soilsweep-hertz", t] / rate["soilsweep", t]
+      for (t in T) {  # the pairs: Hertz rate / clump rate of each, their median (mawk: no asort)
+        m = 0; list = ""
+        for (k = 1; k <= np[t]; ++k) if (("soilsweep", t, k) in pr && ("soilsweep-hertz", t, k) in pr) {
+          v = pr["soilsweep-hertz", t, k] / pr["soilsweep", t, k]; list = list sprintf(" %.2f", v)
+          for (j = m; j > 0 && q[j] > v; --j) q[j + 1] = q[j]
+          q[j + 1] = v; ++m }
+        if (m > 0) printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (20k, each run right after the clumps), %d thr: median %.2f of %d pairs (%s) (issue 22 target <= 1.25)\\n", t, (m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2), m, substr(list, 2)
+      }
       for (t in T) if (("soilsweep", t) in rate && (t in hm))
         printf "  soilsweep EEPA clumps per-sphere cost / Hertz spheres (a, 20k, best of case a), %d thr: %.2f\\n", t, hm[t] / rate["soilsweep", t]
     }' "$RES" "$CB_RES")
