@@ -305,6 +305,10 @@ CB_DT=${CB_DT:-1e-5}
 CB_SETTLE=${CB_SETTLE:-0.4}
 CB_STEPS=${CB_STEPS:-1000}
 CB_RES=$WORK/caseb.tsv
+caseb_row() {  # caseb_row CODE THREADS STEPS REP < peer_bench output: one row of CB_RES
+  awk -v code="$1" -v t="$2" -v ns="$3" -v rep="$4" -v l="$(load)" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
+    printf "%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", code, n, t, ns, s, c, l, rep}' >>"$CB_RES"
+}
 run_caseb() {
   : >"$CB_RES"
   local settle_steps
@@ -319,11 +323,8 @@ run_caseb() {
     for rep in $(seq 1 "$REPS"); do
       out=$($(pin "$t") "$PB" clumps --clumps "$CB_CLUMPS" --box "$CB_BOX" --dt "$CB_DT" --settle "$CB_SETTLE" --threads "$t" --warm "$WARM" --steps "$CB_STEPS" --reps "$REPS")
       echo "  $out"
-      awk -v t="$t" -v l="$(load)" -v rep="$rep" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
-        printf "soilsweep\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$CB_STEPS"', s, c, l, rep}' <<<"$out" >>"$CB_RES"
-      hout=$($(pin "$t") "$PB" run --data "$WORK/bed_20k.data" --threads "$t" --warm "$WARM" --steps "$STEPS")
-      awk -v t="$t" -v l="$(load)" -v rep="$rep" '{for (i = 1; i < NF; ++i) {if ($i == "spheres") n = $(i+1); if ($i == "time_s") s = $(i+1); if ($i == "contacts_per_sphere") c = $(i+1)}
-        printf "soilsweep-hertz\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", n, t, '"$STEPS"', s, c, l, rep}' <<<"$hout" >>"$CB_RES"
+      caseb_row soilsweep "$t" "$CB_STEPS" "$rep" <<<"$out"
+      caseb_row soilsweep-hertz "$t" "$STEPS" "$rep" <<<"$($(pin "$t") "$PB" run --data "$WORK/bed_20k.data" --threads "$t" --warm "$WARM" --steps "$STEPS")"
       tail -1 "$CB_RES" | awk -F'\t' '{printf "  soilsweep Hertz 20k, %s thr, right after: %.4g sphere-steps/s\n", $3, $2 * $4 / $5}'
     done
     log=$WORK/liggghts_clumps_${t}.log

@@ -2,6 +2,7 @@
 // from a settled or pre-compressed bed gives exactly the result of an independent run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -57,8 +58,7 @@ TEST(Checkpoint, EqualStatesGiveEqualBytes) {
     ::operator delete(mem, std::align_val_t(alignof(World)));
   }
   ASSERT_EQ(bytes[0].size(), bytes[1].size());
-  std::size_t first = 0;
-  while (first < bytes[0].size() && bytes[0][first] == bytes[1][first]) ++first;
+  const auto first = static_cast<std::size_t>(std::mismatch(bytes[0].begin(), bytes[0].end(), bytes[1].begin()).first - bytes[0].begin());
   EXPECT_EQ(first, bytes[0].size()) << "the files differ from byte " << first << " of " << bytes[0].size();
 }
 
