@@ -6,6 +6,7 @@
 //   precompression_steps precompression_wall_s (the pre-compression and its rest, as the bed recorded them)
 //   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T] [--fixed-bed DIR]
 //                 [--preset NAME] [--diameter D] [--precision double|mixed] [--precompression-fraction F]
+//                 [--compression-speed V]
 // --precision (numerics.precision): with --fixed-bed, the plate stage only, from the fixed bed prepared
 // in double (which must exist: a double run prepares it), so the A/B is the precision's alone; without
 // it, the whole run.
@@ -16,6 +17,8 @@
 // penetration runs at --fraction (numerics.penetration_rayleigh_fraction) and --speed.
 // --precompression-fraction F (with --fixed-bed): the pre-compression and its rest at F x the Rayleigh
 // time (numerics.precompression_rayleigh_fraction), from the same settled bed, kept under its own key.
+// --compression-speed V: the compression plate at V m/s (bed.compression_speed_m_s; default the
+// preset's); with --fixed-bed, from the same settled bed, its pre-compressed bed under its own key.
 // --scale X multiplies the box lengths, the bed height, the pre-compression, the plate diameter and
 // the sinkage (plate travel) of the preset by X (particles keep their size); the study uses 0.6.
 // Inertial number at the end of penetration: I = gamma_dot d / sqrt(p / rho) with gamma_dot = v / D
@@ -73,7 +76,7 @@ int main(int argc, char** argv) {
   std::string fixed_bed, preset = "coarse";
   double diameter = 0;
   bool mixed = false;
-  double pre_fraction = 0;
+  double pre_fraction = 0, compression_speed = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -86,6 +89,13 @@ int main(int argc, char** argv) {
     else if (k == "--preset") preset = v;
     else if (k == "--diameter") diameter = std::atof(v);
     else if (k == "--precompression-fraction") pre_fraction = std::atof(v);
+    else if (k == "--compression-speed") {
+      compression_speed = std::atof(v);
+      if (!(compression_speed > 0)) {
+        std::fprintf(stderr, "speedup_study: --compression-speed must be a speed > 0 in m/s (got %s)\n", v);
+        return 2;
+      }
+    }
     else if (k == "--precision") {
       dem::Precision pr = dem::Precision::Double;
       if (!dem::parse_precision(v, pr)) {
@@ -108,6 +118,7 @@ int main(int argc, char** argv) {
     c.bed.precompression_m *= scale;
     c.bevameter.diameter_m = diameter > 0 ? diameter : c.bevameter.diameter_m * scale;
     c.bevameter.speed_m_s = speed;
+    if (compression_speed > 0) c.bed.compression_speed_m_s = compression_speed;
     c.bevameter.duration_s = travel / speed;
     c.numerics.time_step_s = 0;
     c.numerics.rayleigh_fraction = fraction;
@@ -127,7 +138,8 @@ int main(int argc, char** argv) {
       reuse.settled_key = key + "-settled";
       // a pre-compression of its own step (numerics.precompression_rayleigh_fraction) from the same settled bed
       c.numerics.precompression_rayleigh_fraction = pre_fraction;
-      const std::string pre_tail = pre_fraction > 0 ? "-pcf" + std::to_string(pre_fraction) : "";
+      std::string pre_tail = pre_fraction > 0 ? "-pcf" + std::to_string(pre_fraction) : "";
+      if (compression_speed > 0) pre_tail += "-cs" + std::to_string(compression_speed);
       reuse.precompressed_key = c.bed.precompression_m > 0 ? key + "-precompressed" + pre_tail : "";
       ctl.beds = &reuse;
       std::string bytes;

@@ -32,6 +32,19 @@ std::uint64_t fnv1a(const char* p, std::size_t n) {
   return h;
 }
 
+// The number of members of an aggregate: the most initialisers its braces take (each member, a nested
+// aggregate too, takes one AnyField). Writer::fields checks its list of members against it, so a member
+// added to a record is caught even where it fits in the record's padding (sizeof would not change).
+struct AnyField {
+  template <class T>
+  operator T() const;  // unevaluated only
+};
+template <class T, class... A>
+constexpr std::size_t aggregate_members() {
+  if constexpr (requires { T{A{}..., AnyField{}}; }) return aggregate_members<T, A..., AnyField>();
+  else return sizeof...(A);
+}
+
 struct Writer {
   std::string& out;
   // a file is written in the run's precision (the header's law word says which); for arr() only
@@ -52,6 +65,7 @@ struct Writer {
   template <class T, class... M>
   void fields(const T& v, M T::*... m) {
     static_assert(std::is_trivially_copyable_v<T>);
+    static_assert(aggregate_members<T>() == sizeof...(M), "fields(): name every member of the record");
     unsigned char img[sizeof(T)] = {};
     const auto* base = reinterpret_cast<const unsigned char*>(&v);
     ((std::memcpy(img + (reinterpret_cast<const unsigned char*>(&(v.*m)) - base), &(v.*m), sizeof(v.*m))), ...);
@@ -89,6 +103,8 @@ struct GeometryMotion {
   std::uint8_t active;
 };
 // the members save_state writes by name (Writer::fields): a new member must join the lists there
+// (fields() counts them); the sizes pin the file layout
+static_assert(aggregate_members<GeometryMotion>() == 5 && aggregate_members<WorldStats>() == 8);
 static_assert(sizeof(GeometryMotion) == 4 * sizeof(V3) + 8, "GeometryMotion changed: update save_state");
 static_assert(sizeof(WorldStats) == 6 * 8 + 8, "WorldStats changed: update save_state");
 
