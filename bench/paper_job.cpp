@@ -9,10 +9,10 @@
 // friction x pull-off, shared by the 18 jobs of its grid row) apart from the job proper
 // (pre-compression + both penetrations). Machine: cores and load average are printed. --json writes the
 // same measurement for `soilsweep reproduce --paper-job FILE` (docs/reproduction.md's cost section).
-// --plate-precision mixed (an A/B of numerics.precision on one bed): the beds are those of the spec as
-// given (keys and preparation unchanged), the plate stages run in mixed precision from them (the
-// restored double bed's contact histories rounded to float once); a spec with numerics.precision:
-// MIXED instead prepares its own beds in mixed precision, under its own keys.
+// --plate-precision mixed is --set numerics.penetration_precision=MIXED (an A/B of the precision on one
+// bed): the beds are those of the spec as given (keys and preparation unchanged), the plate stages run in
+// mixed precision from them (the double bed's contact histories and sphere records rounded to float once);
+// a spec with numerics.precision: MIXED instead prepares its own beds in mixed precision, under its own keys.
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -76,11 +76,12 @@ int main(int argc, char** argv) {
     setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
     v1::SimSpec base = spec::load_sim_spec(preset);
     for (const auto& s : sets) spec::apply_set(base, s, "--set");
+    if (plate_mixed) base.mutable_numerics()->set_penetration_precision(v1::MIXED);
     worker::BedCache library(beds, 64LL << 30);
     std::printf("paper-job: preset %s, %u cores, %d threads, load %s, bed library %s\n", preset.c_str(),
                 std::thread::hardware_concurrency(), threads, load_average().c_str(), beds.c_str());
     for (const auto& s : sets) std::printf("  --set %s\n", s.c_str());
-    if (plate_mixed) std::printf("  --plate-precision mixed (the beds as prepared; the plate stages in mixed precision)\n");
+    if (plate_mixed) std::printf("  --plate-precision mixed (numerics.penetration_precision: the beds in double, the plate stages in mixed precision)\n");
     double job_wall = 0, library_wall = 0, job_ss = 0, library_ss = 0;
     nlohmann::ordered_json doc, jplates = nlohmann::ordered_json::array(), jstages = nlohmann::ordered_json::array();
     const std::time_t now = std::time(nullptr);
@@ -94,7 +95,7 @@ int main(int argc, char** argv) {
     doc["cores"] = std::thread::hardware_concurrency();
     doc["threads"] = threads;
     doc["load_at_start"] = load_average();
-    if (plate_mixed) doc["plate_precision"] = "mixed";
+    doc["plate_precision"] = base.numerics().penetration_precision() == v1::MIXED || base.numerics().precision() == v1::MIXED ? "mixed" : "double";
     double library_bed_s = NAN, precompression_s = NAN;
     // written after every plate (a run stopped after the first keeps what it measured); "complete"
     // once every plate ran
@@ -121,13 +122,6 @@ int main(int argc, char** argv) {
       std::printf("plate %.3g m: bed keys settled %s, pre-compressed %s (files KEY.bed in %s)\n", d, k.settled.c_str(),
                   k.precompressed.c_str(), beds.c_str());
       std::fflush(stdout);
-      if (plate_mixed) {  // only from a bed the library holds (a bed made here would be mixed under a double key)
-        std::string bytes;
-        if (!library.load(k.precompressed, bytes))
-          throw std::runtime_error("--plate-precision mixed needs the pre-compressed bed in " + beds +
-                                   " (run paper_job once without it first)");
-        c.numerics.precision = dem::Precision::Mixed;
-      }
       dem::BedReuse reuse;
       reuse.store = &library;
       reuse.settled_key = k.settled;

@@ -3,7 +3,10 @@
 # stage in double and in mixed precision (the contact history and sphere records in float) from the same bed, on the paper's
 # grains (`quick`: r = 0.01 m EEPA triple spheres, f0 = -60 N, box 0.4 m; plates 0.16 and 0.1 m) and on
 # `coarse` (r = 0.02 m triple clumps, box 1 m; plates 0.4 and 0.25 m), at the plate settings of
-# `paper-fast` (0.1 m/s, the plate stage's step at 10 % of the Rayleigh time).
+# `paper-fast` (SPEED, default 0.2 m/s since 2026-12-18, 0.1 m/s before; the plate stage's step at 10 % of
+# the Rayleigh time). speedup_study's fixed-bed mixed run restores the double bed into a mixed world,
+# which goes on bit for bit as numerics.penetration_precision's switch of the running world
+# (BedReuse.PlateStageInMixedPrecisionFromTheDoubleBeds), so this is that option's validation too.
 #
 # Beside the mixed run, a null run: double again with the plate stage's step 0.1 % longer (fraction
 # 0.1001), a change with no physical effect. A DEM bed is chaotic, so any perturbation (float rounding
@@ -12,12 +15,13 @@
 # null run's scatter.
 # Prints a table per bed and plate: k, n, p(0.05 m) of the fit p = k z^n and their deviations from double,
 # and the plate stage's wall time.
-# Environment: BUILD (default build), OUT (default BUILD/precision-study), JOBS (2 runs at a time).
+# Environment: BUILD (default build), OUT (default BUILD/precision-study), SPEED (0.2), JOBS (2 runs at a time).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BUILD=${BUILD:-$ROOT/build}
 OUT=${OUT:-$BUILD/precision-study}
 JOBS=${JOBS:-2}
+SPEED=${SPEED:-0.2}
 mkdir -p "$OUT"
 [ -f "$BUILD/CMakeCache.txt" ] || cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j2 --target speedup_study >/dev/null
@@ -26,11 +30,11 @@ echo "precision study: $(date -u +%FT%TZ), $(nproc) cores, load $(cut -d' ' -f1 
   tee "$OUT/header.txt"
 run() {  # preset scale diameter precision fraction
   local f="$OUT/run_$1_$3_$4_$5.tsv"
-  [ -s "$f" ] || { "$EXE" --preset "$1" --scale "$2" --speed 0.1 --fraction "$5" --diameter "$3" --seed 1 --threads 1 \
+  [ -s "$f" ] || { "$EXE" --preset "$1" --scale "$2" --speed "$SPEED" --fraction "$5" --diameter "$3" --seed 1 --threads 1 \
     --precision "$4" --fixed-bed "$OUT/beds" >"$f.tmp" 2>"$f.err" && { printf '%s\t%s\t' "$1" "$4" | cat - "$f.tmp" >"$f"; rm -f "$f.tmp"; }; }
 }
 export -f run
-export OUT EXE
+export OUT EXE SPEED
 # the beds first (one per preset, prepared by the double reference run of the first plate)
 printf '%s\n' "quick 1 0.16 double 0.1" "coarse 1 0.4 double 0.1" | xargs -P "$JOBS" -L 1 bash -c 'run "$@"' bash || true
 {

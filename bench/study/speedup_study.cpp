@@ -7,9 +7,9 @@
 //   speedup_study --speed V --fraction F [--seed S] [--scale X] [--threads T] [--fixed-bed DIR]
 //                 [--preset NAME] [--diameter D] [--precision double|mixed] [--precompression-fraction F]
 //                 [--compression-speed V]
-// --precision (numerics.precision): with --fixed-bed, the plate stage only, from the fixed bed prepared
-// in double (which must exist: a double run prepares it), so the A/B is the precision's alone; without
-// it, the whole run.
+// --precision (numerics.precision): with --fixed-bed, the plate stage only
+// (numerics.penetration_precision), from the fixed bed prepared in double (which must exist: a double run
+// prepares it), so the A/B is the precision's alone; without it, the whole run.
 // --preset: the preset to scale (default coarse); --diameter: the plate diameter in m after scaling
 // (default: the preset's, scaled). The fixed bed does not depend on the plate, so two plates share it.
 // --fixed-bed DIR: the bed (fill, settle, pre-compression) is prepared once at 6 % of the Rayleigh
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
         throw std::runtime_error("--precision mixed with --fixed-bed needs the fixed bed in " + fixed_bed +
                                  " (prepared by a double run of the same preset, seed, scale and threads)");
     }
-    if (mixed) c.numerics.precision = dem::Precision::Mixed;
+    if (mixed) (fixed_bed.empty() ? c.numerics.precision : c.numerics.penetration_precision) = dem::Precision::Mixed;
     const dem::Result r = dem::run_bevameter(c, ctl);
     std::vector<double> z, p;
     double zmax = 0;

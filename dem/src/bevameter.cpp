@@ -473,6 +473,10 @@ Result run_bevameter(const Config& cfg_in, const Control& ctl) {
     run.save_steps = std::max<std::int64_t>(1, std::llround(cfg.bevameter.save_interval_s / dtp));
     res.dt_s = dtp;
   }
+  if (cfg.numerics.penetration_precision == Precision::Mixed && w.precision() != Precision::Mixed) {
+    spdlog::info("plate stage in mixed precision (the bed in {})", precision_name(w.precision()));
+    w.set_precision(Precision::Mixed);
+  }
   const auto tpen = Clock::now();
   {
     // Particles the bed does not hold (lifted off by the adhesive compression plate and left in the

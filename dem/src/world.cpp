@@ -24,6 +24,15 @@ World::World(const WorldSettings& s) : s_(s) {
   acc_.set_precision(s_.precision);
 }
 
+void World::set_precision(Precision p) {
+  if (p == s_.precision) return;
+  for (ContactHistory* h : {&ph_, &wh_, &oph_, &owh_}) h->convert_to(p);
+  kin_.convert_to(p);
+  acc_.convert_to(p);
+  acc_zeroed_ = 0;  // as after load_state: the next force pass zeroes the accumulators itself
+  s_.precision = p;
+}
+
 int World::add_material(const Material& m) {
   if (mats_.size() >= 255) throw Error("too many materials (max 255)");
   mats_.push_back(m);

@@ -49,6 +49,7 @@ BedKeys bed_keys(const v1::SimSpec& s, int threads, const std::string& engine_ve
   b.mutable_bed()->clear_porosity_samples();
   b.mutable_numerics()->set_threads(b.numerics().threads() > 0 ? b.numerics().threads() : threads);
   b.mutable_numerics()->clear_penetration_rayleigh_fraction();  // the plate stage's own step
+  b.mutable_numerics()->clear_penetration_precision();          // and its own precision
   const double pre = b.bed().precompression_m(), speed = b.bed().compression_speed_m_s();
   const double pre_dt = b.numerics().precompression_rayleigh_fraction();
   b.mutable_bed()->clear_precompression_m();

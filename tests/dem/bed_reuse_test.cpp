@@ -128,12 +128,13 @@ v1::SimSpec tiny(double precompression_m, double diameter_m) {
   return s;
 }
 
-Result run(const v1::SimSpec& s, MemoryStore* store) {
+// A run of s, its beds held in store under the keys of keys_of (default: s's own).
+Result run(const v1::SimSpec& s, MemoryStore* store, const v1::SimSpec* keys_of = nullptr) {
   const Config cfg = worker::to_dem_config(s);
   Control ctl;
   BedReuse reuse;
   if (store) {
-    const spec::BedKeys k = spec::bed_keys(s, cfg.numerics.threads, engine_version());
+    const spec::BedKeys k = spec::bed_keys(keys_of ? *keys_of : s, cfg.numerics.threads, engine_version());
     reuse.store = store;
     reuse.settled_key = k.settled;
     reuse.precompressed_key = k.precompressed;
@@ -228,6 +229,45 @@ TEST(BedReuse, RunsFromPreparedBedsEqualIndependentRuns) {
   const Result pre2 = run(pre, &store);
   EXPECT_EQ(pre2.reused_bed, "precompressed");
   expect_same_result(run(pre, nullptr), pre2);
+}
+
+// numerics.penetration_precision = MIXED: the bed is prepared in double and held under the double
+// keys (the library serves both), and the plate stage switches to mixed precision; that switch goes on
+// bit for bit as the double bed restored into a mixed world (paper_job --plate-precision's A/B), whether
+// the bed was prepared in the run or taken from the store, and it is not the double run's trajectory.
+TEST(BedReuse, PlateStageInMixedPrecisionFromTheDoubleBeds) {
+  const v1::SimSpec dbl = tiny(0.02, 0.08);
+  v1::SimSpec pp = dbl;
+  pp.mutable_numerics()->set_penetration_precision(v1::MIXED);
+  EXPECT_EQ(worker::to_dem_config(pp).numerics.penetration_precision, Precision::Mixed);
+  EXPECT_EQ(worker::to_dem_config(pp).numerics.precision, Precision::Double);
+  const auto k = [](const v1::SimSpec& s) { return spec::bed_keys(s, 1, "e"); };
+  EXPECT_EQ(k(pp).settled, k(dbl).settled);
+  EXPECT_EQ(k(pp).precompressed, k(dbl).precompressed);
+  EXPECT_NE(spec::job_key(pp, "e"), spec::job_key(dbl, "e"));  // its results are its own
+
+  MemoryStore store;
+  const Result prepared = run(pp, &store);  // prepares the beds in double, then the plate stage in mixed
+  EXPECT_EQ(prepared.reused_bed, "none");
+  EXPECT_EQ(store.beds.size(), 2u);
+  const Result as_double = run(dbl, &store);  // the same beds serve the double job
+  EXPECT_EQ(as_double.reused_bed, "precompressed");
+  EXPECT_EQ(store.beds.size(), 2u);
+  expect_same_result(as_double, run(dbl, nullptr));
+  const Result reused = run(pp, &store);
+  EXPECT_EQ(reused.reused_bed, "precompressed");
+  expect_same_result(prepared, reused);
+  // a world made in mixed precision that restores the double bed: the same trajectory
+  v1::SimSpec mixed = dbl;
+  mixed.mutable_numerics()->set_precision(v1::MIXED);
+  const Result restored_mixed = run(mixed, &store, &dbl);
+  EXPECT_EQ(restored_mixed.reused_bed, "precompressed");
+  expect_same_result(reused, restored_mixed);
+  // and not the double one
+  ASSERT_EQ(reused.trace.size(), as_double.trace.size());
+  int differ = 0;
+  for (std::size_t i = 0; i < reused.trace.size(); ++i) differ += reused.trace[i].force_n != as_double.trace[i].force_n;
+  EXPECT_GT(differ, static_cast<int>(reused.trace.size()) / 2);
 }
 
 TEST(BedReuse, KeysSeparateWhatTheBedDependsOn) {

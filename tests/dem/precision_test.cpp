@@ -107,6 +107,35 @@ TEST(Precision, MixedCheckpointRestoresBitForBitAndFilesConvertAcrossPrecisions)
   EXPECT_LT(mbytes.size(), dbytes.size());  // the file holds the float histories as they are
 }
 
+// World::set_precision on a running world converts as a checkpoint of the other precision is read:
+// the switched world and a world of the new precision that restored the old one's checkpoint go on
+// bit for bit, both ways; the switch changes the trajectory (the values really are rounded).
+TEST(Precision, SwitchingARunningWorldEqualsRestoringItIntoTheOtherPrecision) {
+  for (int threads : {1, 2}) {
+    for (const Precision from : {Precision::Double, Precision::Mixed}) {
+      const Precision to = from == Precision::Double ? Precision::Mixed : Precision::Double;
+      World a = test::make_bed(threads, 0.002, false, 1200, from);
+      World same = test::make_bed(threads, 0.002, false, 1200, from);
+      std::string bytes;
+      a.save_state(bytes);
+      World b = test::make_box(threads, 0.002, to);
+      b.load_state(bytes, "bed.ckpt");
+      a.set_precision(to);
+      EXPECT_EQ(a.precision(), to);
+      EXPECT_EQ(a.bytes_per_pair(), b.bytes_per_pair());
+      EXPECT_EQ(a.bytes_per_sphere(), b.bytes_per_sphere());
+      a.step(800);
+      b.step(800);
+      same.step(800);
+      EXPECT_EQ(state_hash(a), state_hash(b)) << threads << " thread(s), " << precision_name(from) << " -> " << precision_name(to);
+      if (to == Precision::Mixed) {
+        EXPECT_NE(state_hash(a), state_hash(same)) << threads << " thread(s)";
+      }
+      EXPECT_GT(a.stats().contacts, 10);
+    }
+  }
+}
+
 TEST(Precision, SpecOptionReachesTheEngineAndSeparatesTheBeds) {
   setenv("SOILSWEEP_PRESETS", SOILSWEEP_SOURCE_DIR "/presets", 0);
   const v1::SimSpec base = spec::load_sim_spec("tiny");

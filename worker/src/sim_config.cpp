@@ -113,6 +113,7 @@ dem::Config to_dem_config(const v1::SimSpec& s) {
   c.numerics.skin_m = n.skin_m();
   c.numerics.max_overlap_fraction = or_default(n.max_overlap_fraction(), 1.5);
   c.numerics.precision = n.precision() == v1::MIXED ? dem::Precision::Mixed : dem::Precision::Double;
+  c.numerics.penetration_precision = n.penetration_precision() == v1::MIXED ? dem::Precision::Mixed : dem::Precision::Double;
   return c;
 }
 

@@ -159,6 +159,10 @@ struct Numerics {
   // step); 0 = the bed's step.
   double precompression_rayleigh_fraction = 0.0;
   Precision precision = Precision::Double;
+  // The plate stage's precision: Mixed switches a Double world to mixed precision when the plate stage
+  // begins (World::set_precision: as a double bed restored into a mixed world), so a bed library of
+  // double beds serves it; Double = `precision`. Not part of the bed keys.
+  Precision penetration_precision = Precision::Double;
 };
 
 struct Output {

@@ -66,6 +66,22 @@ class PrecisionArray {
  public:
   using Wide = R<double>;
   void set_precision(Precision p) { mixed_ = p == Precision::Mixed; d_.clear(); f_.clear(); }
+  // The stored values in precision p, as a checkpoint of the other precision is read (checkpoint.cpp
+  // arr()): each double rounded to float once, or each float widened exactly.
+  void convert_to(Precision p) {
+    const bool m = p == Precision::Mixed;
+    if (m == mixed_) return;
+    if (m) {
+      f_.resize(d_.size());
+      for (std::size_t k = 0; k < d_.size(); ++k) f_[k] = convert<float>(d_[k]);
+      std::vector<R<double>>().swap(d_);
+    } else {
+      d_.resize(f_.size());
+      for (std::size_t k = 0; k < f_.size(); ++k) d_[k] = convert<double>(f_[k]);
+      std::vector<R<float>>().swap(f_);
+    }
+    mixed_ = m;
+  }
   bool mixed() const { return mixed_; }
   std::size_t size() const { return mixed_ ? f_.size() : d_.size(); }
   void resize(std::size_t n) {
@@ -249,6 +265,12 @@ class World {
   std::int64_t steps() const { return steps_; }
   double dt() const { return s_.dt; }
   void set_dt(double dt) { s_.dt = dt; }
+  // Changes the storage precision of the running world (WorldSettings::precision): the contact histories
+  // and the sphere records are converted as a checkpoint of the other precision is read on restore, so a
+  // world switched here goes on bit for bit as one restored from its checkpoint into a world of precision
+  // p (the bevameter's numerics.penetration_precision: the plate stage in MIXED from a DOUBLE bed).
+  void set_precision(Precision p);
+  Precision precision() const { return s_.precision; }
   void set_gravity(V3 g) { s_.gravity = g; }
   const WorldSettings& settings() const { return s_; }
   V3 position(std::size_t b) const { return X_[b]; }
