@@ -117,6 +117,11 @@ TEST(Set, ErrorsNameThePath) {
             std::string::npos);
   EXPECT_NE(error_of([&] { spec::apply_set(s, "material.contact_law=SPRING", "--set"); }).find("HERTZ_MINDLIN"),
             std::string::npos);
+  EXPECT_EQ(error_of([&] { spec::apply_set(s, "material.contact_law=SPRING", "--set"); }).find("UNSPECIFIED"),
+            std::string::npos);  // "not set" is no value to name
+  // where an enum's 0 is a value of its own, it is named too
+  EXPECT_NE(error_of([&] { spec::apply_set(s, "numerics.penetration_precision=HALF", "--set"); }).find("one of DOUBLE, MIXED"),
+            std::string::npos);
   EXPECT_NE(error_of([&] { spec::apply_set(s, "material=1", "--set"); }).find("is a message"), std::string::npos);
   EXPECT_NE(error_of([&] { spec::apply_set(s, "material.static_friction", "--set"); }).find("expected path=value"),
             std::string::npos);
