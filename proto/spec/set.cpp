@@ -170,7 +170,7 @@ void set_scalar(pb::Message& m, const pb::FieldDescriptor* f, int index, const s
         // (X_UNSPECIFIED), not where it is a value of its own (Precision DOUBLE, WALL_LAW_AS_PARTICLES)
         for (int i = 0; i < e->value_count(); ++i) {
           const std::string& n = e->value(i)->name();
-          const bool unset = e->value(i)->number() == 0 && n.size() >= 12 && n.ends_with("_UNSPECIFIED");
+          const bool unset = e->value(i)->number() == 0 && n.ends_with("_UNSPECIFIED");
           if (!unset) names += (names.empty() ? "" : ", ") + n;
         }
         throw SpecError(where + ": field '" + path + "' = '" + v + "': expected one of " + names);
