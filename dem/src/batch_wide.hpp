@@ -122,17 +122,19 @@ SOILSWEEP_WIDE_TARGET int distance_tests_wide(const SpherePos* __restrict pos, c
 // The gather after phase (1) in the wide tier, double records: the first n8 (a multiple of 8) touching
 // entries' masses, velocity differences, spins, histories and (rolling) levers, 8 entries per operation:
 // each entry's two 64-byte SphereKin records loaded whole and transposed. The values of the scalar gather
-// (one subtraction per velocity component, the rest copies); acc/accm are prefetched as there.
+// (one subtraction per velocity component, the rest copies); acc/accm are prefetched as there, for the
+// thread's own spheres (j < jend) only.
 template <int H, bool Rolling>
 SOILSWEEP_WIDE_TARGET void gather_wide(const SphereKin* __restrict kin, const double* __restrict ph,
                                        const SphereAcc* acc, const double* accm, const V3* __restrict off,
-                                       ContactBatch& B, int n8) {
+                                       ContactBatch& B, int n8, int jend) {
   const double* kd = &kin[0].vx;  // SphereKin: vx vy vz m wx wy wz inv_i
   for (int c = 0; c < n8; c += 8) {
     __m512d ri[8], rj[8];
     for (int q = 0; q < 8; ++q) {
-      __builtin_prefetch(acc + B.j[c + q], 1);
-      if constexpr (Rolling) __builtin_prefetch(accm + B.j[c + q], 1);
+      const int jw = std::min(B.j[c + q], jend - 1);  // the thread's own accumulators only
+      __builtin_prefetch(acc + jw, 1);
+      if constexpr (Rolling) __builtin_prefetch(accm + jw, 1);
       ri[q] = _mm512_loadu_pd(kd + 8 * static_cast<std::size_t>(B.i[c + q]));
       rj[q] = _mm512_loadu_pd(kd + 8 * static_cast<std::size_t>(B.j[c + q]));
     }

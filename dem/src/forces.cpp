@@ -177,7 +177,9 @@ void World::pair_forces(int tid) {
       const int jp = pj[std::min(k + kPrefetch, np - 1)];
       __builtin_prefetch(&pos[jp]);
       __builtin_prefetch(&kin[jp]);
-      __builtin_prefetch(&acc[jp], 1);
+      // (a later thread's j is added to the remote buffer: its accumulator, in that thread's cache, is
+      // not fetched for writing, which would take the line from its owner)
+      __builtin_prefetch(&acc[std::min(jp, i1 - 1)], 1);
       const SpherePos& b = pos[j];
       double dx, dy, dz, d2;
       const bool touch = separation<Periodic>(a, b, k, shx, shy, img, dx, dy, dz, d2);
@@ -310,16 +312,17 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     if constexpr (std::is_same_v<HT, double>) {
       if (wide) {
         c0 = n & ~7;
-        gather_wide<H, Rolling>(kin, ph, acc, accm, off, B, c0);
+        gather_wide<H, Rolling>(kin, ph, acc, accm, off, B, c0, i1);
       }
     }
 #endif
     for (int c = c0; c < n; ++c) {
       const auto& ka = widened(kin[B.i[c]]);
       const auto& kb = widened(kin[B.j[c]]);
-      __builtin_prefetch(acc + B.j[c], 1);
+      const int jw = std::min(B.j[c], i1 - 1);  // this thread's accumulators only (see pair_forces)
+      __builtin_prefetch(acc + jw, 1);
       if constexpr (Rolling) {
-        __builtin_prefetch(accm + B.j[c], 1);
+        __builtin_prefetch(accm + jw, 1);
         const V3 oa = off[B.i[c]], ob = off[B.j[c]];
         B.oix[c] = oa.x; B.oiy[c] = oa.y; B.oiz[c] = oa.z;
         B.ojx[c] = ob.x; B.ojy[c] = ob.y; B.ojz[c] = ob.z;
