@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "soilsweep/dem/world.hpp"
 #include "contact/kernels.hpp"
@@ -119,24 +120,31 @@ SOILSWEEP_WIDE_TARGET int distance_tests_wide(const SpherePos* __restrict pos, c
   r[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x88); r[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xDD);
 }
 
-// The gather after phase (1) in the wide tier, double records: the first n8 (a multiple of 8) touching
-// entries' masses, velocity differences, spins, histories and (rolling) levers, 8 entries per operation:
-// each entry's two 64-byte SphereKin records loaded whole and transposed. The values of the scalar gather
-// (one subtraction per velocity component, the rest copies); acc/accm are prefetched as there, for the
-// thread's own spheres (j < jend) only.
-template <int H, bool Rolling>
-SOILSWEEP_WIDE_TARGET void gather_wide(const SphereKin* __restrict kin, const double* __restrict ph,
-                                       const SphereAcc* acc, const double* accm, const V3* __restrict off,
+// The gather after phase (1) in the wide tier: the first n8 (a multiple of 8) touching entries' masses,
+// velocity differences, spins, histories and (rolling) levers, 8 entries per operation: each entry's two
+// SphereKin records loaded whole (64 bytes in double; 32 in float, widened to double exactly, as the
+// scalar gather's widened() does) and transposed. The values of the scalar gather (one subtraction per
+// velocity component, the rest copies); acc/accm are prefetched as there, for the thread's own spheres
+// (j < jend) only.
+template <int H, bool Rolling, class HT>
+SOILSWEEP_WIDE_TARGET void gather_wide(const SphereKinT<HT>* __restrict kin, const HT* __restrict ph,
+                                       const SphereAccT<HT>* acc, const double* accm, const V3* __restrict off,
                                        ContactBatch& B, int n8, int jend) {
-  const double* kd = &kin[0].vx;  // SphereKin: vx vy vz m wx wy wz inv_i
+  const HT* kd = &kin[0].vx;  // SphereKin: vx vy vz m wx wy wz inv_i
   for (int c = 0; c < n8; c += 8) {
     __m512d ri[8], rj[8];
     for (int q = 0; q < 8; ++q) {
       const int jw = std::min(B.j[c + q], jend - 1);  // the thread's own accumulators only
       __builtin_prefetch(acc + jw, 1);
       if constexpr (Rolling) __builtin_prefetch(accm + jw, 1);
-      ri[q] = _mm512_loadu_pd(kd + 8 * static_cast<std::size_t>(B.i[c + q]));
-      rj[q] = _mm512_loadu_pd(kd + 8 * static_cast<std::size_t>(B.j[c + q]));
+      const std::size_t a = 8 * static_cast<std::size_t>(B.i[c + q]), b = 8 * static_cast<std::size_t>(B.j[c + q]);
+      if constexpr (std::is_same_v<HT, double>) {
+        ri[q] = _mm512_loadu_pd(kd + a);
+        rj[q] = _mm512_loadu_pd(kd + b);
+      } else {
+        ri[q] = _mm512_cvtps_pd(_mm256_loadu_ps(kd + a));
+        rj[q] = _mm512_cvtps_pd(_mm256_loadu_ps(kd + b));
+      }
     }
     transpose8(ri);
     transpose8(rj);
@@ -147,7 +155,14 @@ SOILSWEEP_WIDE_TARGET void gather_wide(const SphereKin* __restrict kin, const do
     _mm512_storeu_pd(B.wix + c, ri[4]); _mm512_storeu_pd(B.wiy + c, ri[5]); _mm512_storeu_pd(B.wiz + c, ri[6]);
     _mm512_storeu_pd(B.wjx + c, rj[4]); _mm512_storeu_pd(B.wjy + c, rj[5]); _mm512_storeu_pd(B.wjz + c, rj[6]);
     const __m256i kH = _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(B.k + c)), _mm256_set1_epi32(H));
-    for (int q = 0; q < H; ++q) _mm512_storeu_pd(B.h[q] + c, gather(0xFF, kH, ph + q));
+    for (int q = 0; q < H; ++q) {
+      if constexpr (std::is_same_v<HT, double>) {
+        _mm512_storeu_pd(B.h[q] + c, gather(0xFF, kH, ph + q));
+      } else {
+        const __m256 hf = _mm256_mmask_i32gather_ps(_mm256_setzero_ps(), 0xFF, kH, ph + q, 4);
+        _mm512_storeu_pd(B.h[q] + c, _mm512_cvtps_pd(hf));
+      }
+    }
     if constexpr (Rolling) {
       const double* od = &off[0].x;  // V3: x y z
       const __m256i three = _mm256_set1_epi32(3);

@@ -309,11 +309,9 @@ SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn ke
     // accumulator, and its offset for the rolling torque) are fetched now, while the kernel runs
     int c0 = 0;
 #if SOILSWEEP_HAVE_WIDE
-    if constexpr (std::is_same_v<HT, double>) {
-      if (wide) {
-        c0 = n & ~7;
-        gather_wide<H, Rolling>(kin, ph, acc, accm, off, B, c0, i1);
-      }
+    if (wide) {
+      c0 = n & ~7;
+      gather_wide<H, Rolling, HT>(kin, ph, acc, accm, off, B, c0, i1);
     }
 #endif
     for (int c = c0; c < n; ++c) {
