@@ -9,8 +9,13 @@
 // a fixed thread count (no atomics on floats). The distance test reads the 32-byte SpherePos of
 // both sides; only a touching pair reads the SphereKin records and the materials.
 #include <omp.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <algorithm>
+#include <bit>
+#include <new>
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -103,6 +108,37 @@ template <int H, class HT>
   act[k] = touch;
 }
 
+void World::RemoteBuffer::release() {
+  if (p_) ::operator delete[](p_, std::align_val_t(alignof(Remote)));
+  p_ = nullptr;
+  cap_ = n_ = 0;
+}
+void World::RemoteBuffer::grow() {
+  const std::size_t cap = std::max<std::size_t>(1024, 2 * cap_);
+  auto* p = static_cast<Remote*>(::operator new[](cap * sizeof(Remote), std::align_val_t(alignof(Remote))));
+  std::copy(p_, p_ + n_, p);
+  const std::size_t n = n_;
+  release();
+  p_ = p;
+  n_ = n;
+  cap_ = cap;
+}
+inline void World::RemoteBuffer::push(std::int64_t j, double fx, double fy, double fz, double tx, double ty, double tz,
+                                      double mroll) {
+  if (n_ == cap_) grow();
+  Remote* r = p_ + n_++;
+#if defined(__SSE2__)
+  // four 16-byte streaming stores fill the record's line (the values as a plain store would leave them)
+  double* d = &r->fx;
+  _mm_stream_si128(reinterpret_cast<__m128i*>(r), _mm_set_epi64x(std::bit_cast<std::int64_t>(fx), j));
+  _mm_stream_pd(d + 1, _mm_set_pd(fz, fy));
+  _mm_stream_pd(d + 3, _mm_set_pd(ty, tx));
+  _mm_stream_pd(d + 5, _mm_set_pd(mroll, tz));
+#else
+  *r = {j, fx, fy, fz, tx, ty, tz, mroll};
+#endif
+}
+
 // One contact's force and torques added to its row's sums and to sphere j (this thread's) or to the
 // thread's buffer (a later thread's j): the additions of both force loops, in this order.
 // The rolling slot (contact/rolling.hpp): |tau| = mu_r |F_n| |c - X| on each body (direction in the
@@ -116,7 +152,7 @@ inline void rolling_torques(const V3& oa, const V3& ob, const V3& n, double ai, 
 
 template <bool Rolling, class S>
 inline void World::add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri,
-                            double mrj, std::vector<Remote>& remote) {
+                            double mrj, RemoteBuffer& remote) {
   const V3 nxF = cross(n, F);
   r.fx += F.x; r.fy += F.y; r.fz += F.z;
   r.tx -= ai * nxF.x; r.ty -= ai * nxF.y; r.tz -= ai * nxF.z;
@@ -128,7 +164,7 @@ inline void World::add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F,
     B.tx -= aj * nxF.x; B.ty -= aj * nxF.y; B.tz -= aj * nxF.z;
     if constexpr (Rolling) accm_[static_cast<std::size_t>(j)] += mrj;
   } else {
-    remote.push_back({j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj});
+    remote.push(j, F.x, F.y, F.z, aj * nxF.x, aj * nxF.y, aj * nxF.z, mrj);
   }
 }
 template <bool Rolling, class S>
@@ -142,7 +178,7 @@ template <ContactLaw L, bool Periodic, bool Rolling, class HT>
 void World::pair_forces(int tid) {
   constexpr int H = history_size<L>();
   SphereAccT<HT>* acc = acc_.data<HT>();
-  std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
+  RemoteBuffer& remote = remote_[static_cast<std::size_t>(tid)];
   remote.clear();
   const SpherePos* pos = pos_.data();
   const SphereKinT<HT>* kin = kin_.data<HT>();
@@ -233,7 +269,7 @@ void World::pair_forces(int tid) {
 template <ContactLaw L, bool Periodic, bool Rolling, class HT>
 SOILSWEEP_BATCH_TARGET void World::pair_forces_batched(int tid, ContactLawsFn kernel, bool wide) {
   constexpr int H = history_size<L>();
-  std::vector<Remote>& remote = remote_[static_cast<std::size_t>(tid)];
+  RemoteBuffer& remote = remote_[static_cast<std::size_t>(tid)];
   remote.clear();
   const SpherePos* pos = pos_.data();
   const SphereKinT<HT>* kin = kin_.data<HT>();
@@ -499,6 +535,9 @@ void World::compute_forces() {
     if (ph_.mixed()) force_loops<float>(t, kernel, wide, periodic, rolling);
     else force_loops<double>(t, kernel, wide, periodic, rolling);
     if (T > 1) {  // the earlier threads' contributions to this thread's spheres, in thread and entry order
+#if defined(__SSE2__)
+      _mm_sfence();  // the streaming stores of the thread's Remote records, before the barrier
+#endif
 #pragma omp barrier
       const int i0 = row_split_[static_cast<std::size_t>(t)], i1 = row_split_[static_cast<std::size_t>(t) + 1];
       auto apply = [&](auto* acc) {

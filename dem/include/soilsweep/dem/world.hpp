@@ -382,17 +382,37 @@ class World {
   // Threads own contiguous ranges of spheres (row_split_) and write only their own accumulators;
   // a pair whose j lies in a later thread's range goes to the thread's buffer, applied by j's owner
   // after the force loops in thread and entry order (deterministic for a fixed thread count).
-  struct Remote {
-    int j;
+  struct alignas(64) Remote {  // one cache line
+    std::int64_t j;
     double fx, fy, fz, tx, ty, tz, mroll;  // subtracted from j's force and torque; mroll added
   };
-  std::vector<std::vector<Remote>> remote_;  // per thread
+  // A thread's Remote records, written with streaming stores (forces.cpp): whole lines that go to the
+  // owner's core without first being fetched for writing from it, where the owner read them last step.
+  // Its contents live for one force evaluation; a copy of the world starts with an empty buffer.
+  class RemoteBuffer {
+   public:
+    RemoteBuffer() = default;
+    RemoteBuffer(const RemoteBuffer&) {}
+    RemoteBuffer& operator=(const RemoteBuffer&) { n_ = 0; return *this; }
+    ~RemoteBuffer() { release(); }
+    void clear() { n_ = 0; }
+    std::size_t size() const { return n_; }
+    const Remote* begin() const { return p_; }
+    const Remote* end() const { return p_ + n_; }
+    inline void push(std::int64_t j, double fx, double fy, double fz, double tx, double ty, double tz, double mroll);
+   private:
+    void grow();
+    void release();
+    Remote* p_ = nullptr;
+    std::size_t n_ = 0, cap_ = 0;
+  };
+  std::vector<RemoteBuffer> remote_;  // per thread
   struct RowSums {  // a row's force and torque sums (and rolling-torque magnitude) in the force loops
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, mr = 0;
   };
   template <bool Rolling, class S>
   void add_pair(RowSums& r, int j, int i1, const V3& n, const V3& F, double ai, double aj, double mri, double mrj,
-                std::vector<Remote>& remote);
+                RemoteBuffer& remote);
   template <bool Rolling, class S>
   void end_row(const RowSums& r, int i);
   std::vector<ContactBatch> batch_;  // per thread
