@@ -15,8 +15,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <new>
 #include <cmath>
+#include <new>
 #include <string>
 #include <type_traits>
 
