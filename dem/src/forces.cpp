@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <new>
 #include <string>
 #include <type_traits>
 
@@ -108,25 +107,10 @@ template <int H, class HT>
   act[k] = touch;
 }
 
-void World::RemoteBuffer::release() {
-  if (p_) ::operator delete[](p_, std::align_val_t(alignof(Remote)));
-  p_ = nullptr;
-  cap_ = n_ = 0;
-}
-void World::RemoteBuffer::grow() {
-  const std::size_t cap = std::max<std::size_t>(1024, 2 * cap_);
-  auto* p = static_cast<Remote*>(::operator new[](cap * sizeof(Remote), std::align_val_t(alignof(Remote))));
-  std::copy(p_, p_ + n_, p);
-  const std::size_t n = n_;
-  release();
-  p_ = p;
-  n_ = n;
-  cap_ = cap;
-}
 inline void World::RemoteBuffer::push(std::int64_t j, double fx, double fy, double fz, double tx, double ty, double tz,
                                       double mroll) {
-  if (n_ == cap_) grow();
-  Remote* r = p_ + n_++;
+  if (n_ == store_.size()) store_.resize(std::max<std::size_t>(1024, 2 * store_.size()));
+  Remote* r = store_.data() + n_++;
 #if defined(__SSE2__)
   // four 16-byte streaming stores fill the record's line (the values as a plain store would leave them)
   double* d = &r->fx;

@@ -388,23 +388,18 @@ class World {
   };
   // A thread's Remote records, written with streaming stores (forces.cpp): whole lines that go to the
   // owner's core without first being fetched for writing from it, where the owner read them last step.
-  // Its contents live for one force evaluation; a copy of the world starts with an empty buffer.
+  // Its contents live for one force evaluation; the vector only holds the storage (alignas(64): aligned
+  // new), grown by doubling, so that a push writes nothing but its own line.
   class RemoteBuffer {
    public:
-    RemoteBuffer() = default;
-    RemoteBuffer(const RemoteBuffer&) {}
-    RemoteBuffer& operator=(const RemoteBuffer&) { n_ = 0; return *this; }
-    ~RemoteBuffer() { release(); }
     void clear() { n_ = 0; }
     std::size_t size() const { return n_; }
-    const Remote* begin() const { return p_; }
-    const Remote* end() const { return p_ + n_; }
+    const Remote* begin() const { return store_.data(); }
+    const Remote* end() const { return store_.data() + n_; }
     inline void push(std::int64_t j, double fx, double fy, double fz, double tx, double ty, double tz, double mroll);
    private:
-    void grow();
-    void release();
-    Remote* p_ = nullptr;
-    std::size_t n_ = 0, cap_ = 0;
+    std::vector<Remote> store_;
+    std::size_t n_ = 0;
   };
   std::vector<RemoteBuffer> remote_;  // per thread
   struct RowSums {  // a row's force and torque sums (and rolling-torque magnitude) in the force loops
